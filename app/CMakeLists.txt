@@ -6,6 +6,7 @@ add_library(bearingcal_app_lib
   commands.cc
   diagnose.cc
   studies.cc
+  batch.cc
 )
 add_library(bearingcal::app_lib ALIAS bearingcal_app_lib)
 target_include_directories(bearingcal_app_lib PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)

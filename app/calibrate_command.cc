@@ -9,6 +9,7 @@
 #include <random>
 #include <sstream>
 
+#include "app/batch.h"
 #include "app/commands.h"
 #include "data/file_util.h"
 #include "data/recording.h"
@@ -504,6 +505,14 @@ int RunCalibrate(const CalibrateArgs& args, std::ostream& out, std::ostream& err
   CalibrationConfig c;
   std::string error;
   if (!LoadCalibrationConfig(args.config, &c, &error)) return Fail(err, kExitBadInput, error);
+  if (!args.record.empty()) {
+    RecordSpec spec = c.records.empty() ? RecordSpec{} : c.records.front();
+    spec.path = args.record;
+    if (!args.channel.empty()) spec.channel = args.channel;
+    c.records = {spec};
+  } else if (!args.channel.empty()) {
+    return Fail(err, kExitBadInput, "calibrate: --channel applies only with --record=FILE");
+  }
   if (c.records.empty()) {
     return Fail(err, kExitBadInput, args.config + ": calibrate needs 'records' (a list of {path})");
   }
@@ -555,6 +564,7 @@ int RunCalibrate(const CalibrateArgs& args, std::ostream& out, std::ostream& err
     for (CalibrationRecord& r : validation) r.setup.slip_jitter_rad = best_jitter;
   }
   json report = CalibrationReportJson(c, records, result);
+  if (!args.record.empty()) report["record_override"] = {{"path", args.record}, {"channel", c.records.front().channel}};
   if (!profile.empty()) {
     report["slip_jitter_profile"] = profile;
     report["slip_jitter_rad"] = records.front().setup.slip_jitter_rad;
@@ -737,6 +747,20 @@ int RunCheck(const std::string& config, std::ostream& out, std::ostream& err) {
   YamlMap top;
   std::string error;
   if (!YamlMap::LoadFile(config, &top, &error)) return Fail(err, kExitBadInput, error);
+  if (top.Has("items")) {
+    BatchManifest manifest;
+    if (!LoadBatchManifest(config, &manifest, &error)) return Fail(err, kExitBadInput, error);
+    std::map<std::string, int> kinds;
+    for (const BatchItem& item : manifest.items) ++kinds[item.kind];
+    out << config << ": a valid batch manifest (" << manifest.items.size() << " items:";
+    bool first = true;
+    for (const auto& [kind, n] : kinds) {
+      out << (first ? " " : ", ") << n << " " << kind;
+      first = false;
+    }
+    out << ")\n";
+    return kExitOk;
+  }
   if (top.Has("model")) {
     CalibrationConfig c;
     if (!LoadCalibrationConfig(config, &c, &error)) return Fail(err, kExitBadInput, error);

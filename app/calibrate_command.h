@@ -86,6 +86,9 @@ bool LoadCalibrationConfig(const std::string& path, CalibrationConfig* config, s
 struct CalibrateArgs {
   std::string config, out_dir;
   bool quiet = false;
+  // calibrate only: fit this recording instead of the config's records (channel: the config's
+  // first record's unless given; its radial_load_n is kept). The report names the override.
+  std::string record, channel;
 };
 
 // Exit codes as app/commands.h, plus kExitNotConverged (5) when the fit ends without converging.

@@ -5,6 +5,8 @@
 // Flags are defined here only (STYLE.md 8); the work is done by app/commands.h.
 #include <gflags/gflags.h>
 
+#include <unistd.h>
+
 #include <cstring>
 #include <iostream>
 #include <map>
@@ -12,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "app/batch.h"
 #include "app/calibrate_command.h"
 #include "app/commands.h"
 
@@ -34,6 +37,9 @@ DEFINE_string(csv, "", "write the envelope spectrum as CSV (frequency_hz,amplitu
 DEFINE_bool(prewhiten, false, "cepstrum pre-whitening before band selection");
 DEFINE_bool(quiet, false, "print only where the report was written");
 DEFINE_string(in, "", "a calibration report.json");
+DEFINE_string(manifest, "", "batch manifest YAML: the items to run (docs/configs.md)");
+DEFINE_int32(jobs, 1, "items run at a time");
+DEFINE_string(shard, "", "run only shard I of N of the manifest, written I/N (e.g. 2/8)");
 
 namespace {
 
@@ -69,18 +75,26 @@ const std::map<std::string, Subcommand>& Subcommands() {
         "bearingcal envelope --record=FILE [--channel=DE] [--fs_hz=F] [--rpm=R] --bearing=FILE "
         "[--band=protrugram|kurtogram|LO:HI] [--prewhiten] --csv=FILE",
         {"record", "channel", "fs_hz", "rpm", "bearing", "band", "prewhiten", "csv"}}},
+      {"batch",
+       {"run the calibrations, twins, simulations or diagnoses of a manifest, resumably",
+        "bearingcal batch --manifest=FILE --out_dir=DIR [--jobs=N] [--shard=I/N] [--quiet]",
+        {"manifest", "out_dir", "jobs", "shard", "quiet"}}},
       {"calibrate",
        {"fit free model parameters to measured envelope spectra (writes DIR/report.json)",
-        "bearingcal calibrate --config=FILE --out_dir=DIR [--quiet]",
-        {"config", "out_dir", "quiet"}}},
+        "bearingcal calibrate --config=FILE --out_dir=DIR [--record=FILE [--channel=DE]] [--quiet]",
+        {"config", "out_dir", "record", "channel", "quiet"}}},
       {"check",
-       {"validate a run or calibration config without running it",
+       {"validate a run or calibration config, or a batch manifest, without running it",
         "bearingcal check --config=FILE",
         {"config"}}},
       {"report",
        {"regenerate report.md and report.html from a calibration's report.json",
         "bearingcal report --in=DIR/report.json --out=DIR (or --out_dir=DIR)",
         {"in", "out", "out_dir"}}},
+      {"summary",
+       {"summary.csv and summary.md over a manifest's item folders (e.g. after shards)",
+        "bearingcal summary --manifest=FILE --out_dir=DIR",
+        {"manifest", "out_dir"}}},
       {"twin",
        {"twin experiment: simulate a record from hidden true parameters, calibrate, compare",
         "bearingcal twin --config=FILE --out_dir=DIR [--quiet]",
@@ -96,7 +110,8 @@ void PrintOverview(std::ostream& os) {
     os << "  " << name << std::string(14 - name.size(), ' ') << cmd.summary << "\n";
   }
   os << "\n'bearingcal <subcommand> --help' lists its flags. Exit codes: 0 ok, 2 bad input,\n"
-        "3 model cannot be run as configured, 4 output cannot be written.\n";
+        "3 model cannot be run as configured, 4 output cannot be written, 5 a fit did not converge,\n"
+        "6 some batch items failed.\n";
 }
 
 void PrintHelp(const std::string& name, const Subcommand& cmd) {
@@ -202,8 +217,26 @@ int main(int argc, char** argv) {
     bearingcal::ReportArgs r{FLAGS_in, FLAGS_out_dir.empty() ? FLAGS_out : FLAGS_out_dir};
     return bearingcal::RunReport(r, std::cout, std::cerr);
   }
+  if (sub == "batch") {
+    bearingcal::BatchArgs b;
+    b.manifest = FLAGS_manifest;
+    b.out_dir = FLAGS_out_dir;
+    b.jobs = FLAGS_jobs;
+    b.shard = FLAGS_shard;
+    b.quiet = FLAGS_quiet;
+    char self[4096];
+    const ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
+    b.executable = n > 0 ? std::string(self, static_cast<size_t>(n)) : std::string(argv[0]);
+    return bearingcal::RunBatch(b, std::cout, std::cerr);
+  }
+  if (sub == "summary") {
+    return bearingcal::RunBatchSummary(FLAGS_manifest, FLAGS_out_dir, std::cout, std::cerr);
+  }
   if (sub == "calibrate" || sub == "twin") {
-    bearingcal::CalibrateArgs c{FLAGS_config, FLAGS_out_dir, FLAGS_quiet};
+    gflags::CommandLineFlagInfo channel;
+    gflags::GetCommandLineFlagInfo("channel", &channel);
+    bearingcal::CalibrateArgs c{FLAGS_config, FLAGS_out_dir, FLAGS_quiet, FLAGS_record,
+                                channel.is_default ? "" : FLAGS_channel};
     return sub == "calibrate" ? bearingcal::RunCalibrate(c, std::cout, std::cerr)
                               : bearingcal::RunTwin(c, std::cout, std::cerr);
   }

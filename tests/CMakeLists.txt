@@ -47,3 +47,8 @@ add_test(NAME browser_report_test
 add_test(NAME report_schema_test
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/schema_test.sh $<TARGET_FILE:bearingcal>
                  ${PROJECT_SOURCE_DIR} ${BEARINGCAL_DEFAULT_DATA_DIR})
+
+# `bearingcal batch`: SIGTERM and restart, a broken item, --jobs and --shard reproducibility.
+add_test(NAME batch_test
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/batch_test.sh $<TARGET_FILE:bearingcal>
+                 ${PROJECT_SOURCE_DIR} ${BEARINGCAL_DEFAULT_DATA_DIR})

@@ -1,0 +1,784 @@
+#include "app/batch.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/file.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "app/commands.h"
+#include "data/file_util.h"
+#include "data/sha256.h"
+#include "data/yaml_config.h"
+#include "nlohmann/json.hpp"
+
+#ifndef BEARINGCAL_VERSION
+#define BEARINGCAL_VERSION "dev"
+#endif
+#ifndef BEARINGCAL_DEFAULT_DATA_DIR
+#define BEARINGCAL_DEFAULT_DATA_DIR "../shared/data/cwru"
+#endif
+
+extern char** environ;
+
+namespace bearingcal {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+int Fail(std::ostream& err, int code, const std::string& message) {
+  err << "bearingcal: " << message << "\n";
+  return code;
+}
+
+const std::vector<std::string> kKinds = {"calibrate", "twin", "simulate", "diagnose"};
+
+// Which keys each kind takes (besides name and kind).
+const std::map<std::string, std::set<std::string>>& KindKeys() {
+  static const std::map<std::string, std::set<std::string>> kKeys = {
+      {"calibrate", {"config", "record", "channel"}},
+      {"twin", {"config"}},
+      {"simulate", {"config", "duration_s"}},
+      {"diagnose", {"record", "channel", "bearing", "band", "rpm", "fs_hz"}},
+  };
+  return kKeys;
+}
+
+const std::map<std::string, std::string> kPathDefaults = {
+    {"BEARINGCAL_DATA_DIR", BEARINGCAL_DEFAULT_DATA_DIR}};
+
+// Reads the item keys present in `m` into *item (absent keys keep what *item holds); records in
+// *given which were present.
+void ReadItemKeys(YamlMap& m, BatchItem* item, std::set<std::string>* given, ConfigErrors* errors) {
+  const auto note = [&](const char* key, bool ok) {
+    if (ok) given->insert(key);
+  };
+  note("kind", m.GetChoice("kind", kKinds, &item->kind, errors, false));
+  note("config", m.GetPath("config", &item->config, errors, false, kPathDefaults));
+  note("record", m.GetPath("record", &item->record, errors, false, kPathDefaults));
+  note("channel", m.GetChoice("channel", {"DE", "FE", "BA"}, &item->channel, errors, false));
+  note("bearing", m.GetPath("bearing", &item->bearing, errors, false, kPathDefaults));
+  note("band", m.Get("band", &item->band, errors, false,
+                     "protrugram, kurtogram or LO:HI in Hz, e.g. band: 2000:4500"));
+  const double kInf = std::numeric_limits<double>::infinity();
+  note("rpm", m.GetInRange("rpm", &item->rpm, 0.0, 1e5, true, "rpm", errors, false));
+  note("fs_hz", m.GetInRange("fs_hz", &item->fs_hz, 0.0, kInf, true, "Hz", errors, false));
+  note("duration_s",
+       m.GetInRange("duration_s", &item->duration_s, 0.0, 3600.0, true, "s", errors, false));
+}
+
+bool SafeName(const std::string& name) {
+  if (name.empty() || name.size() > 120 || !std::isalnum(static_cast<unsigned char>(name[0]))) {
+    return false;
+  }
+  for (char c : name) {
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '.' && c != '_' && c != '-') {
+      return false;
+    }
+  }
+  return true;
+}
+
+std::string Join(const std::vector<std::string>& v, const std::string& sep) {
+  std::string s;
+  for (const std::string& x : v) s += (s.empty() ? "" : sep) + x;
+  return s;
+}
+
+std::string Fixed(double v, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+// Numbers in summaries: 6 significant digits, the same bytes for the same double.
+std::string Num(const json& v) {
+  if (!v.is_number()) return "";
+  const double d = v.get<double>();
+  if (!std::isfinite(d)) return "";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.6g", d);
+  return buf;
+}
+
+std::string Duration(double s) {
+  if (!std::isfinite(s) || s < 0) return "?";
+  const long total = std::lround(s);
+  char buf[64];
+  if (total < 60) {
+    std::snprintf(buf, sizeof buf, "%ld s", total);
+  } else if (total < 3600) {
+    std::snprintf(buf, sizeof buf, "%ld min %02ld s", total / 60, total % 60);
+  } else {
+    std::snprintf(buf, sizeof buf, "%ld h %02ld min", total / 3600, total % 3600 / 60);
+  }
+  return buf;
+}
+
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+bool ReadJson(const std::string& path, json* out) {
+  std::ifstream in(path);
+  if (!in) return false;
+  try {
+    *out = json::parse(in);
+  } catch (const std::exception&) {
+    return false;
+  }
+  return true;
+}
+
+// The command with {OUT} replaced by `dir`.
+std::vector<std::string> Substitute(const std::vector<std::string>& command, const std::string& dir) {
+  std::vector<std::string> out;
+  for (std::string a : command) {
+    const size_t at = a.find("{OUT}");
+    if (at != std::string::npos) a.replace(at, 5, dir);
+    out.push_back(a);
+  }
+  return out;
+}
+
+// sha256 of the tool version, the command (executable left out) and the item's config text.
+std::string Fingerprint(const BatchItem& item, const std::vector<std::string>& command) {
+  Sha256 h;
+  h.Update(std::string(BEARINGCAL_VERSION) + "\n");
+  for (size_t i = 1; i < command.size(); ++i) h.Update(command[i] + "\n");
+  if (!item.config.empty()) h.Update(ReadText(item.config));
+  return h.HexDigest();
+}
+
+// The last `n` non-empty lines of a file, joined by " | ".
+std::string LastLines(const std::string& path, size_t n) {
+  std::istringstream in(ReadText(path));
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) {
+    if (!line.empty()) lines.push_back(line);
+  }
+  if (lines.size() > n) lines.erase(lines.begin(), lines.end() - n);
+  return Join(lines, " | ");
+}
+
+// --- signals ---------------------------------------------------------------------------------
+
+std::atomic<int> g_stop_signal{0};
+
+extern "C" void OnStopSignal(int sig) { g_stop_signal.store(sig); }
+
+class StopSignals {
+ public:
+  StopSignals() {
+    g_stop_signal.store(0);
+    struct sigaction sa;
+    std::memset(&sa, 0, sizeof sa);
+    sa.sa_handler = OnStopSignal;
+    sigemptyset(&sa.sa_mask);
+    for (int i = 0; i < 3; ++i) sigaction(kSignals[i], &sa, &old_[i]);
+  }
+  ~StopSignals() {
+    for (int i = 0; i < 3; ++i) sigaction(kSignals[i], &old_[i], nullptr);
+  }
+
+ private:
+  static constexpr int kSignals[3] = {SIGTERM, SIGINT, SIGHUP};
+  struct sigaction old_[3];
+};
+
+// --- the summary -----------------------------------------------------------------------------
+
+struct SummaryRow {
+  std::string item, kind, status = "pending", exit_code, record, result, gap_before, gap_after,
+                                  wall_s, error;
+  // name -> value, ci95_low, ci95_high (free parameters of a calibration or twin)
+  std::vector<std::pair<std::string, std::vector<std::string>>> parameters;
+};
+
+std::string Basename(const std::string& path) { return fs::path(path).filename().string(); }
+
+SummaryRow ReadRow(const BatchItem& item, const std::string& out_dir) {
+  SummaryRow row;
+  row.item = item.name;
+  row.kind = item.kind;
+  row.record = item.record.empty() ? "" : Basename(item.record);
+  const std::string dir = out_dir + "/" + item.name;
+  json status;
+  if (!ReadJson(dir + "/item.json", &status) || !status.is_object()) return row;
+  row.status = status.value("status", "unknown");
+  row.exit_code = std::to_string(status.value("exit_code", -1));
+  row.wall_s = Fixed(status.value("wall_s", 0.0), 1);
+  row.error = status.value("error", "");
+  if (item.kind == "calibrate" || item.kind == "twin") {
+    json report;
+    if (!ReadJson(dir + "/report.json", &report) || !report.is_object()) return row;
+    if (report.contains("records") && report["records"].is_array()) {
+      std::vector<std::string> names;
+      for (const json& r : report["records"]) {
+        names.push_back(r.contains("source") && r["source"].is_string()
+                            ? Basename(r["source"].get<std::string>())
+                            : (item.kind == "twin" ? "twin" : r.value("name", "")));
+      }
+      row.record = Join(names, "+");
+    }
+    if (report.contains("gap_rms_db") && report["gap_rms_db"].is_object()) {
+      row.gap_before = Num(report["gap_rms_db"].value("nominal", json()));
+      row.gap_after = Num(report["gap_rms_db"].value("calibrated", json()));
+    }
+    if (report.contains("fit") && report["fit"].is_object()) {
+      row.result = report["fit"].value("termination", "");
+    }
+    if (report.contains("parameters") && report["parameters"].is_array()) {
+      for (const json& p : report["parameters"]) {
+        if (!p.is_object() || !p.value("free", false)) continue;
+        row.parameters.push_back({p.value("name", "?"),
+                                  {Num(p.value("value", json())), Num(p.value("ci95_low", json())),
+                                   Num(p.value("ci95_high", json()))}});
+      }
+    }
+  } else if (item.kind == "diagnose") {
+    json d;
+    if (ReadJson(dir + "/diagnosis.json", &d) && d.is_object()) {
+      row.result = d.value("fault", "") + " " + Num(d.value("confidence", json()));
+    }
+  } else if (item.kind == "simulate") {
+    json s;
+    if (ReadJson(dir + "/simulation.json", &s) && s.is_object()) {
+      row.record = "signal.mat";
+      row.result = "rms " + Num(s.value("rms", json())) + " m/s^2, " +
+                   Num(s.value("duration_s", json())) + " s";
+    }
+  }
+  return row;
+}
+
+std::string CsvField(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+std::string MdCell(const std::string& s) {
+  std::string out;
+  for (char c : s) out += c == '|' ? std::string("\\|") : std::string(1, c == '\n' ? ' ' : c);
+  return out;
+}
+
+// summary.csv and summary.md (with `stem`) for `rows`, written atomically.
+bool WriteSummary(const std::vector<SummaryRow>& rows, const std::string& manifest,
+                  const std::string& out_dir, const std::string& stem, std::string* error) {
+  std::vector<std::string> names;  // parameters, in order of first appearance
+  for (const SummaryRow& r : rows) {
+    for (const auto& [name, values] : r.parameters) {
+      if (std::find(names.begin(), names.end(), name) == names.end()) names.push_back(name);
+    }
+  }
+  std::ostringstream csv;
+  csv << "item,kind,status,exit_code,record,result,gap_before_db,gap_after_db";
+  for (const std::string& n : names) csv << "," << n << "," << n << "_ci95_low," << n << "_ci95_high";
+  csv << ",wall_s,error\n";
+  std::map<std::string, int> counts;
+  for (const SummaryRow& r : rows) {
+    ++counts[r.status];
+    csv << CsvField(r.item) << "," << r.kind << "," << r.status << "," << r.exit_code << ","
+        << CsvField(r.record) << "," << CsvField(r.result) << "," << r.gap_before << ","
+        << r.gap_after;
+    for (const std::string& n : names) {
+      const auto it = std::find_if(r.parameters.begin(), r.parameters.end(),
+                                   [&](const auto& p) { return p.first == n; });
+      if (it == r.parameters.end()) {
+        csv << ",,,";
+      } else {
+        csv << "," << it->second[0] << "," << it->second[1] << "," << it->second[2];
+      }
+    }
+    csv << "," << r.wall_s << "," << CsvField(r.error) << "\n";
+  }
+  std::ostringstream md;
+  md << "# Batch summary\n\nManifest: `" << manifest << "`. " << rows.size() << " items:";
+  bool first = true;
+  for (const char* s : {"ok", "not_converged", "failed", "pending"}) {
+    if (counts[s] == 0) continue;
+    md << (first ? " " : ", ") << counts[s] << " " << s;
+    first = false;
+  }
+  md << ".\n\nGap: RMS over the harmonics of the measured minus the simulated line level, dB, "
+        "with the nominal (before) and the calibrated (after) parameters. Parameters: value "
+        "[95 % interval].\n\n";
+  md << "| item | kind | status | record | result | gap before → after (dB) | parameters | wall (s) |\n"
+        "|---|---|---|---|---|---|---|---|\n";
+  for (const SummaryRow& r : rows) {
+    std::vector<std::string> params;
+    for (const auto& [name, v] : r.parameters) {
+      params.push_back(name + " = " + v[0] + (v[1].empty() ? "" : " [" + v[1] + ", " + v[2] + "]"));
+    }
+    const std::string gap = r.gap_before.empty() ? "" : r.gap_before + " → " + r.gap_after;
+    md << "| " << MdCell(r.item) << " | " << r.kind << " | " << r.status << " | "
+       << MdCell(r.record) << " | " << MdCell(r.result) << " | " << gap << " | "
+       << MdCell(Join(params, "; ")) << " | " << r.wall_s << " |\n";
+  }
+  bool any_failed = false;
+  for (const SummaryRow& r : rows) {
+    if (r.status != "failed" && r.status != "not_converged") continue;
+    if (!any_failed) md << "\n## Items that failed or did not converge\n\n";
+    any_failed = true;
+    md << "- **" << r.item << "** (" << r.status << ", exit " << r.exit_code << "): "
+       << (r.error.empty() ? "see its stderr.txt" : r.error) << "\n";
+  }
+  return WriteFileAtomic(out_dir + "/" + stem + ".csv", csv.str(), error) &&
+         WriteFileAtomic(out_dir + "/" + stem + ".md", md.str(), error);
+}
+
+// --- running items ---------------------------------------------------------------------------
+
+struct Running {
+  size_t index;  // into the manifest
+  pid_t pid;
+  Clock::time_point start;
+  std::string staging;
+  std::vector<std::string> command;  // with {OUT}
+};
+
+bool Spawn(const std::vector<std::string>& command, const std::string& staging, pid_t* pid,
+           std::string* error) {
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
+  posix_spawn_file_actions_addopen(&actions, 1, (staging + "/stdout.txt").c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&actions, 2, (staging + "/stderr.txt").c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  std::vector<char*> argv;
+  for (const std::string& a : command) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  const int rc = posix_spawn(pid, argv[0], &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) {
+    *error = "cannot start '" + command[0] + "': " + std::strerror(rc);
+    return false;
+  }
+  return true;
+}
+
+// Moves a finished staging folder to out_dir/<name>, replacing an earlier one.
+bool Publish(const std::string& staging, const std::string& final_dir, std::string* error) {
+  std::error_code ec;
+  if (fs::exists(final_dir, ec)) {
+    const std::string old = staging + ".old";
+    fs::remove_all(old, ec);
+    fs::rename(final_dir, old, ec);
+    if (ec) {
+      *error = "cannot move '" + final_dir + "' aside: " + ec.message();
+      return false;
+    }
+    fs::remove_all(old, ec);
+  }
+  fs::rename(staging, final_dir, ec);
+  if (ec) {
+    *error = "cannot rename '" + staging + "' to '" + final_dir + "': " + ec.message();
+    return false;
+  }
+  return true;
+}
+
+// Done items: an item.json with status ok or not_converged and this fingerprint.
+bool IsDone(const std::string& final_dir, const std::string& fingerprint, bool* changed) {
+  json status;
+  *changed = false;
+  if (!ReadJson(final_dir + "/item.json", &status) || !status.is_object()) return false;
+  const std::string s = status.value("status", "");
+  if (s != "ok" && s != "not_converged") return false;
+  if (status.value("fingerprint", "") != fingerprint) {
+    *changed = true;
+    return false;
+  }
+  return true;
+}
+
+class LockFile {
+ public:
+  ~LockFile() {
+    if (fd_ >= 0) close(fd_);
+  }
+  bool Acquire(const std::string& path, std::string* error) {
+    fd_ = open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) {
+      *error = "cannot open the lock file '" + path + "': " + std::strerror(errno);
+      return false;
+    }
+    if (flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      *error = "another batch is running on this out_dir and shard (it holds '" + path +
+               "'); wait for it or use another --out_dir";
+      return false;
+    }
+    return true;
+  }
+
+ private:
+  int fd_ = -1;
+};
+
+}  // namespace
+
+bool LoadBatchManifest(const std::string& path, BatchManifest* manifest, std::string* error) {
+  YamlMap top;
+  if (!YamlMap::LoadFile(path, &top, error)) return false;
+  ConfigErrors errors;
+  BatchItem defaults;
+  std::set<std::string> default_keys;
+  YamlMap d;
+  if (top.GetMap("defaults", &d, &errors, false)) {
+    ReadItemKeys(d, &defaults, &default_keys, &errors);
+    d.CheckUnknownKeys(&errors);
+  }
+  std::vector<YamlMap> entries;
+  BatchManifest m;
+  m.path = path;
+  std::set<std::string> names;
+  if (top.GetMapList("items", &entries, &errors, true) || !entries.empty()) {
+    if (entries.empty()) {
+      errors.Add(top.Where("items") + ": 'items' is empty; list at least one {name, kind, ...}");
+    }
+    for (YamlMap& e : entries) {
+      BatchItem item = defaults;
+      item.where = e.Where("");
+      std::set<std::string> given;
+      e.Get("name", &item.name, &errors, true, "the item's folder name, e.g. name: r130");
+      ReadItemKeys(e, &item, &given, &errors);
+      e.CheckUnknownKeys(&errors);
+      if (!item.name.empty() && !SafeName(item.name)) {
+        errors.Add(e.Where("name") + ": " + e.FullKey("name") + " = '" + item.name +
+                   "' is not a folder name: use letters, digits, '.', '_' and '-', starting "
+                   "with a letter or digit");
+      } else if (!item.name.empty() && !names.insert(item.name).second) {
+        errors.Add(e.Where("name") + ": " + e.FullKey("name") + " = '" + item.name +
+                   "' is used by an earlier item; names must be unique");
+      }
+      if (item.kind.empty()) {
+        errors.Add(item.where + ": " + e.FullKey("kind") +
+                   " is missing (calibrate, twin, simulate or diagnose; or set defaults.kind)");
+        continue;
+      }
+      const std::set<std::string>& keys = KindKeys().at(item.kind);
+      for (const std::string& k : given) {
+        if (k != "kind" && keys.count(k) == 0) {
+          errors.Add(e.Where(k) + ": " + e.FullKey(k) + " does not apply to a " + item.kind +
+                     " item (it takes " + Join({keys.begin(), keys.end()}, ", ") + ")");
+        }
+      }
+      const auto need = [&](const std::string& key, const std::string& value, const char* hint) {
+        if (value.empty()) {
+          errors.Add(item.where + ": " + e.FullKey(key) + " is required for a " + item.kind +
+                     " item (" + hint + ")");
+        }
+      };
+      if (item.kind == "diagnose") {
+        need("record", item.record, "the recording, e.g. record: ${BEARINGCAL_DATA_DIR}/130.mat");
+        need("bearing", item.bearing, "e.g. bearing: ../bearings/skf6205.yaml");
+      } else {
+        need("config", item.config, "e.g. config: ../calibrations/calibrate_131.yaml");
+      }
+      // Defaults that do not apply to this kind are dropped, not passed on.
+      if (keys.count("record") == 0) item.record.clear();
+      if (keys.count("channel") == 0) item.channel.clear();
+      if (keys.count("bearing") == 0) item.bearing.clear();
+      if (keys.count("band") == 0) item.band.clear();
+      if (keys.count("config") == 0) item.config.clear();
+      if (keys.count("duration_s") == 0) item.duration_s = 0;
+      if (keys.count("rpm") == 0) item.rpm = 0;
+      if (keys.count("fs_hz") == 0) item.fs_hz = 0;
+      m.items.push_back(item);
+    }
+  }
+  top.CheckUnknownKeys(&errors);
+  if (!errors.empty()) {
+    *error = errors.ToString();
+    return false;
+  }
+  *manifest = std::move(m);
+  return true;
+}
+
+bool ParseShard(const std::string& spec, int* index, int* count, std::string* error) {
+  if (spec.empty()) {
+    *index = *count = 1;
+    return true;
+  }
+  int i = 0, n = 0;
+  char tail = 0;
+  if (std::sscanf(spec.c_str(), "%d/%d%c", &i, &n, &tail) != 2 || n < 1 || n > 100000 || i < 1 ||
+      i > n) {
+    *error = "--shard='" + spec + "' must be I/N with 1 <= I <= N (e.g. --shard=2/8; in a Slurm "
+             "array: --shard=${SLURM_ARRAY_TASK_ID}/${SLURM_ARRAY_TASK_COUNT} with --array=1-N)";
+    return false;
+  }
+  *index = i;
+  *count = n;
+  return true;
+}
+
+std::vector<size_t> ShardItems(size_t num_items, int index, int count) {
+  std::vector<size_t> out;
+  for (size_t i = 0; i < num_items; ++i) {
+    if (static_cast<int>(i % static_cast<size_t>(count)) == index - 1) out.push_back(i);
+  }
+  return out;
+}
+
+std::vector<std::string> ItemCommand(const BatchItem& item, const std::string& executable) {
+  std::vector<std::string> c = {executable, item.kind};
+  const auto flag = [&](const char* name, const std::string& value) {
+    if (!value.empty()) c.push_back(std::string("--") + name + "=" + value);
+  };
+  const auto number = [&](const char* name, double value) {
+    if (value > 0) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%.17g", value);
+      flag(name, buf);
+    }
+  };
+  if (item.kind == "calibrate" || item.kind == "twin") {
+    flag("config", item.config);
+    flag("record", item.record);
+    flag("channel", item.channel);
+    flag("out_dir", "{OUT}");
+    c.push_back("--quiet");
+  } else if (item.kind == "simulate") {
+    flag("config", item.config);
+    number("duration_s", item.duration_s);
+    flag("out", "{OUT}/signal.mat");
+    flag("json", "{OUT}/simulation.json");
+  } else {
+    flag("record", item.record);
+    flag("bearing", item.bearing);
+    flag("channel", item.channel);
+    flag("band", item.band);
+    number("rpm", item.rpm);
+    number("fs_hz", item.fs_hz);
+    flag("json", "{OUT}/diagnosis.json");
+    flag("plot", "{OUT}/ses.svg");
+  }
+  return c;
+}
+
+int RunBatchSummary(const std::string& manifest_path, const std::string& out_dir, std::ostream& out,
+                    std::ostream& err) {
+  if (manifest_path.empty()) return Fail(err, kExitBadInput, "summary: --manifest=FILE is required");
+  if (out_dir.empty()) return Fail(err, kExitBadInput, "summary: --out_dir=DIR is required");
+  BatchManifest manifest;
+  std::string error;
+  if (!LoadBatchManifest(manifest_path, &manifest, &error)) return Fail(err, kExitBadInput, error);
+  std::error_code ec;
+  if (!fs::is_directory(out_dir, ec)) {
+    return Fail(err, kExitBadInput, "summary: '" + out_dir + "' is not a directory (give the "
+                                    "--out_dir the batch or its shards wrote to)");
+  }
+  std::vector<SummaryRow> rows;
+  int pending = 0;
+  for (const BatchItem& item : manifest.items) {
+    rows.push_back(ReadRow(item, out_dir));
+    pending += rows.back().status == "pending";
+  }
+  if (!WriteSummary(rows, manifest_path, out_dir, "summary", &error)) {
+    return Fail(err, kExitWriteFailure, error);
+  }
+  out << "wrote " << out_dir << "/summary.csv, summary.md (" << rows.size() << " items";
+  if (pending > 0) out << ", " << pending << " not run yet";
+  out << ")\n";
+  return kExitOk;
+}
+
+int RunBatch(const BatchArgs& args, std::ostream& out, std::ostream& err) {
+  if (args.manifest.empty()) return Fail(err, kExitBadInput, "batch: --manifest=FILE is required");
+  if (args.out_dir.empty()) return Fail(err, kExitBadInput, "batch: --out_dir=DIR is required");
+  if (args.jobs < 1 || args.jobs > 256) {
+    return Fail(err, kExitBadInput, "batch: --jobs=" + std::to_string(args.jobs) +
+                                        " must lie in [1, 256]");
+  }
+  std::string error;
+  int shard = 1, shards = 1;
+  if (!ParseShard(args.shard, &shard, &shards, &error)) return Fail(err, kExitBadInput, "batch: " + error);
+  BatchManifest manifest;
+  if (!LoadBatchManifest(args.manifest, &manifest, &error)) return Fail(err, kExitBadInput, error);
+  if (access(args.executable.c_str(), X_OK) != 0) {
+    return Fail(err, kExitBadInput, "batch: cannot run the items: '" + args.executable +
+                                        "' is not an executable");
+  }
+  if (!EnsureDirectory(args.out_dir, &error)) return Fail(err, kExitWriteFailure, error);
+  std::error_code ec;
+  const std::string out_dir = fs::absolute(args.out_dir, ec).lexically_normal().string();
+  const std::string staging_root = out_dir + "/.staging";
+  if (!EnsureDirectory(staging_root, &error)) return Fail(err, kExitWriteFailure, error);
+  const std::string tag =
+      shards == 1 ? "" : "-shard-" + std::to_string(shard) + "-of-" + std::to_string(shards);
+  LockFile lock;
+  if (!lock.Acquire(staging_root + "/lock" + tag, &error)) return Fail(err, kExitBadInput, "batch: " + error);
+
+  const std::vector<size_t> mine = ShardItems(manifest.items.size(), shard, shards);
+  // What is done, what is to do; folders that are not ours are refused before any work.
+  std::vector<size_t> todo;
+  int skipped = 0;
+  for (size_t i : mine) {
+    const BatchItem& item = manifest.items[i];
+    const std::string final_dir = out_dir + "/" + item.name;
+    const std::vector<std::string> command = ItemCommand(item, args.executable);
+    fs::remove_all(staging_root + "/" + item.name, ec);  // left by a killed run
+    fs::remove_all(staging_root + "/" + item.name + ".old", ec);
+    bool changed = false;
+    if (IsDone(final_dir, Fingerprint(item, command), &changed)) {
+      ++skipped;
+      continue;
+    }
+    if (fs::exists(final_dir, ec) && !fs::exists(final_dir + "/item.json", ec)) {
+      return Fail(err, kExitBadInput,
+                  "batch: '" + final_dir + "' exists but is not a batch item's folder (no "
+                  "item.json); move it away or choose another --out_dir");
+    }
+    if (changed && !args.quiet) {
+      err << "batch: " << item.name << ": its entry or config changed since it ran; redoing it\n";
+    }
+    todo.push_back(i);
+  }
+  if (!args.quiet) {
+    err << "batch: " << mine.size() << " items"
+        << (shards > 1 ? " (shard " + std::to_string(shard) + "/" + std::to_string(shards) + " of " +
+                             std::to_string(manifest.items.size()) + ")"
+                       : "")
+        << ", " << skipped << " already done, " << todo.size() << " to run, " << args.jobs
+        << " at a time\n";
+  }
+
+  StopSignals signals;
+  const Clock::time_point batch_start = Clock::now();
+  std::vector<Running> running;
+  size_t next = 0, finished = 0;
+  int failed = 0;
+  int write_failures = 0;
+  const auto finish = [&](const Running& r, int wait_status) {
+    const BatchItem& item = manifest.items[r.index];
+    const double wall = std::chrono::duration<double>(Clock::now() - r.start).count();
+    int code = -1;
+    std::string status = "failed", message;
+    if (WIFEXITED(wait_status)) {
+      code = WEXITSTATUS(wait_status);
+      status = code == 0 ? "ok" : (code == 5 ? "not_converged" : "failed");
+      if (code != 0) message = LastLines(r.staging + "/stderr.txt", 4);
+    } else if (WIFSIGNALED(wait_status)) {
+      message = "killed by signal " + std::to_string(WTERMSIG(wait_status)) + "; " +
+                LastLines(r.staging + "/stderr.txt", 3);
+    }
+    if (status != "ok") ++failed;
+    std::vector<std::string> shown = Substitute(r.command, out_dir + "/" + item.name);
+    json j = {{"name", item.name},
+              {"kind", item.kind},
+              {"status", status},
+              {"exit_code", code},
+              {"error", message},
+              {"wall_s", wall},
+              {"command", shown},
+              {"manifest", args.manifest},
+              {"manifest_entry", item.where},
+              {"fingerprint", Fingerprint(item, r.command)},
+              {"tool_version", BEARINGCAL_VERSION}};
+    std::string e;
+    if (!WriteFileAtomic(r.staging + "/item.json", j.dump(2) + "\n", &e) ||
+        !Publish(r.staging, out_dir + "/" + item.name, &e)) {
+      err << "bearingcal: batch: " << item.name << ": " << e << "\n";
+      ++write_failures;
+    }
+    ++finished;
+    if (!args.quiet) {
+      const double elapsed = std::chrono::duration<double>(Clock::now() - batch_start).count();
+      const size_t left = todo.size() - finished;
+      err << "batch: [" << skipped + finished << "/" << mine.size() << "] " << item.name << " "
+          << status << " in " << Fixed(wall, 1) << " s";
+      if (status != "ok" && !message.empty()) err << " (" << message << ")";
+      err << "; elapsed " << Duration(elapsed);
+      if (left > 0) err << ", about " << Duration(elapsed / finished * left) << " left";
+      err << "\n";
+    }
+  };
+  while ((next < todo.size() || !running.empty()) && g_stop_signal.load() == 0) {
+    while (running.size() < static_cast<size_t>(args.jobs) && next < todo.size() &&
+           g_stop_signal.load() == 0) {
+      const size_t i = todo[next++];
+      Running r{i, 0, Clock::now(), staging_root + "/" + manifest.items[i].name,
+                ItemCommand(manifest.items[i], args.executable)};
+      std::string e;
+      if (!EnsureDirectory(r.staging, &e)) return Fail(err, kExitWriteFailure, "batch: " + e);
+      if (!Spawn(Substitute(r.command, r.staging), r.staging, &r.pid, &e)) {
+        std::ofstream(r.staging + "/stderr.txt") << "bearingcal: batch: " << e << "\n";
+        finish(r, 127 << 8);  // as a shell reports a command it cannot run
+        continue;
+      }
+      running.push_back(r);
+    }
+    int wait_status = 0;
+    const pid_t pid = waitpid(-1, &wait_status, WNOHANG);
+    if (pid > 0) {
+      const auto it = std::find_if(running.begin(), running.end(),
+                                   [&](const Running& r) { return r.pid == pid; });
+      if (it != running.end()) {
+        const Running r = *it;
+        running.erase(it);
+        finish(r, wait_status);
+      }
+      continue;
+    }
+    if (pid < 0 && errno != EINTR && running.empty()) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  const int sig = g_stop_signal.load();
+  if (sig != 0) {
+    for (const Running& r : running) kill(r.pid, SIGTERM);
+    for (const Running& r : running) {
+      int s = 0;
+      while (waitpid(r.pid, &s, 0) < 0 && errno == EINTR) {
+      }
+      fs::remove_all(r.staging, ec);
+    }
+  }
+  std::vector<SummaryRow> rows;
+  for (size_t i : mine) rows.push_back(ReadRow(manifest.items[i], out_dir));
+  if (!WriteSummary(rows, args.manifest, out_dir, "summary" + tag, &error)) {
+    return Fail(err, kExitWriteFailure, "batch: " + error);
+  }
+  const double elapsed = std::chrono::duration<double>(Clock::now() - batch_start).count();
+  if (sig != 0) {
+    err << "bearingcal: batch: stopped by signal " << sig << " after " << finished << " of "
+        << todo.size() << " items (" << Duration(elapsed) << "); the " << running.size()
+        << " running were stopped and left no folder; run the same command again to go on\n";
+    return 128 + sig;
+  }
+  out << "batch: " << mine.size() << " items, " << skipped << " already done, " << finished
+      << " run (" << failed << " failed or not converged) in " << Duration(elapsed) << "; wrote "
+      << out_dir << "/summary" << tag << ".csv, summary" << tag << ".md\n";
+  if (write_failures > 0) return kExitWriteFailure;
+  const bool all_ok = std::all_of(rows.begin(), rows.end(),
+                                  [](const SummaryRow& r) { return r.status == "ok"; });
+  return all_ok ? kExitOk : kExitItemsFailed;
+}
+
+}  // namespace bearingcal
