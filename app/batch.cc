@@ -676,6 +676,7 @@ int RunBatch(const BatchArgs& args, std::ostream& out, std::ostream& err) {
   size_t next = 0, finished = 0;
   int failed = 0;
   int write_failures = 0;
+  std::map<std::string, std::pair<double, int>> kind_time;  // kind -> (Σ wall s, items)
   const auto finish = [&](const Running& r, int wait_status) {
     const BatchItem& item = manifest.items[r.index];
     const double wall = std::chrono::duration<double>(Clock::now() - r.start).count();
@@ -711,12 +712,24 @@ int RunBatch(const BatchArgs& args, std::ostream& out, std::ostream& err) {
     ++finished;
     if (!args.quiet) {
       const double elapsed = std::chrono::duration<double>(Clock::now() - batch_start).count();
-      const size_t left = todo.size() - finished;
+      // Remaining: the mean wall time of each kind so far (of all kinds for one not seen yet)
+      // over the items not finished, shared among the jobs.
+      kind_time[item.kind].first += wall;
+      kind_time[item.kind].second += 1;
+      double all = 0, left_s = 0;
+      for (const auto& [k, t] : kind_time) all += t.first;
+      const auto mean = [&](const std::string& kind) {
+        const auto it = kind_time.find(kind);
+        return it != kind_time.end() ? it->second.first / it->second.second : all / finished;
+      };
+      for (const Running& other : running) left_s += mean(manifest.items[other.index].kind);
+      for (size_t k = next; k < todo.size(); ++k) left_s += mean(manifest.items[todo[k]].kind);
+      left_s /= args.jobs;
       err << "batch: [" << skipped + finished << "/" << mine.size() << "] " << item.name << " "
           << status << " in " << Fixed(wall, 1) << " s";
       if (status != "ok" && !message.empty()) err << " (" << message << ")";
       err << "; elapsed " << Duration(elapsed);
-      if (left > 0) err << ", about " << Duration(elapsed / finished * left) << " left";
+      if (finished < todo.size()) err << ", about " << Duration(left_s) << " left";
       err << "\n";
     }
   };

@@ -7,7 +7,8 @@
 #      inode-identical), the rest run, the broken item is reported with its file and key, the
 #      summary lists every item, the exit code is 6 (an item failed);
 #   3. --jobs=2 gives the same summary as --jobs=1 (wall_s aside) and the same fitted numbers;
-#   4. shards 1/2 and 2/2 into one folder, merged by `bearingcal summary`, equal the whole.
+#   4. shards 1/2 and 2/2 into one folder (by scripts/slurm/batch_array.sbatch, as a Slurm array
+#      would run it), merged by `bearingcal summary`, equal the whole.
 # Usage: batch_test.sh BEARINGCAL_EXE SOURCE_DIR DATA_DIR
 set -euo pipefail
 exe="$1"
@@ -187,12 +188,14 @@ diff <(strip "$out/summary.csv") <(strip "$work/run2/summary.csv") || fail "--jo
 [[ "$(fitted "$out/twin1/report.json")" == "$(fitted "$work/run2/twin1/report.json")" ]] ||
   fail "--jobs=1 and --jobs=2 fitted numbers differ"
 
-# 4. Two shards into one folder, merged, equal the whole.
+# 4. Two shards into one folder, each run by the Slurm array task script of docs/cluster.md as
+#    Slurm would run it, merged, equal the whole.
 for s in 1 2; do
-  set +e
-  "$exe" batch --manifest="$work/manifest.yaml" --out_dir="$work/shards" --shard=$s/2 --quiet >/dev/null 2>&1
-  set -e
+  SLURM_ARRAY_TASK_ID=$s SLURM_ARRAY_TASK_COUNT=2 MANIFEST="$work/manifest.yaml" OUT="$work/shards" \
+    BEARINGCAL="$exe" bash "$src/scripts/slurm/batch_array.sbatch" >/dev/null 2>"$work/shard$s.err" ||
+    fail "array task $s failed: $(cat "$work/shard$s.err")"
 done
+grep -q "shard 1/2 of 5" "$work/shard1.err" || fail "no shard progress line: $(cat "$work/shard1.err")"
 [[ -f "$work/shards/summary-shard-1-of-2.csv" && -f "$work/shards/summary-shard-2-of-2.csv" ]] ||
   fail "no shard summaries"
 [[ $(($(wc -l < "$work/shards/summary-shard-1-of-2.csv") + $(wc -l < "$work/shards/summary-shard-2-of-2.csv"))) -eq 7 ]] ||
