@@ -500,6 +500,10 @@ bool LoadBatchManifest(const std::string& path, BatchManifest* manifest, std::st
       } else {
         need("config", item.config, "e.g. config: ../calibrations/calibrate_131.yaml");
       }
+      if (item.kind == "calibrate" && item.record.empty() && !item.channel.empty()) {
+        errors.Add(item.where + ": " + e.FullKey("channel") + " applies to a calibrate item only "
+                   "with its 'record' (otherwise the config's records say their channel)");
+      }
       // Defaults that do not apply to this kind are dropped, not passed on.
       if (keys.count("record") == 0) item.record.clear();
       if (keys.count("channel") == 0) item.channel.clear();

@@ -134,6 +134,8 @@ TEST_F(BatchManifestTest, KeysThatDoNotApplyToTheKind) {
   EXPECT_TRUE(HasText(e, "items[0].record does not apply to a twin item (it takes config)"));
   EXPECT_TRUE(HasText(Error("items:\n  - {name: a, kind: simulate, config: r, rpm: 100}\n"),
                       "items[0].rpm does not apply to a simulate item"));
+  EXPECT_TRUE(HasText(Error("items:\n  - {name: a, kind: calibrate, config: c, channel: FE}\n"),
+                      "items[0].channel applies to a calibrate item only with its 'record'"));
 }
 
 TEST_F(BatchManifestTest, NamesMustBeFolderNamesAndUnique) {
