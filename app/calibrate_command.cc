@@ -399,6 +399,13 @@ json CalibrationReportJson(const CalibrationConfig& config,
       rec["band_hz"] = {m.band.lo_hz, m.band.hi_hz};
       rec["band_method"] = m.band.method;
       rec["segments"] = m.segments;
+      rec["segments_total"] = m.segments_total;
+      json rejected = json::array();
+      for (const MeasuredFeatures::RejectedSegment& s : m.rejected_segments) {
+        rejected.push_back({{"segment", s.index}, {"start_s", s.start_s}, {"end_s", s.end_s},
+                            {"reason", s.reason}});
+      }
+      rec["rejected_segments"] = rejected;
       rec["nominal_fault_hz"] = m.nominal_fault_hz;
       rec["tracked_fault_hz"] = m.tracked_fault_hz;
       rec["radial_load_n"] = records[i].base.radial_load_n;
@@ -434,6 +441,8 @@ json CalibrationReportJson(const CalibrationConfig& config,
         {"derivatives", config.solve.autodiff ? "autodiff" : "central"},
         {"seed", config.solve.seed},
         {"wall_s", r.wall_s},
+        {"failed_evaluations", r.failed_evaluations},
+        {"failure_messages", r.failure_messages},
         {"trace", r.trace}}},
       {"resonator_scan", [&] {
          json a = json::array();

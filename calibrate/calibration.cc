@@ -7,6 +7,7 @@
 #include <cmath>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <numeric>
 #include <random>
 #include <sstream>
@@ -35,13 +36,42 @@ double ModelFaultHz(const ModelSetup& setup, const std::string& family) {
   return f.bpfo_hz;
 }
 
+// Failed evaluations of a calibration: how many, and the distinct messages (the first few in
+// sort order, so that what is kept does not depend on which thread failed first).
+class EvaluationLog {
+ public:
+  void Add(const std::string& message) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    ++failures_;
+    messages_.insert(message);
+    if (messages_.size() > kKept) messages_.erase(std::prev(messages_.end()));
+  }
+  int failures() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return failures_;
+  }
+  std::vector<std::string> messages() const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return {messages_.begin(), messages_.end()};
+  }
+
+ private:
+  static constexpr size_t kKept = 5;
+  mutable std::mutex mutex_;
+  int failures_ = 0;
+  std::set<std::string> messages_;
+};
+
 // Residuals (and optionally the Jacobian w.r.t. the solver variables z) of one record.
 class RecordEvaluator {
  public:
   RecordEvaluator(const CalibrationRecord& record, const std::vector<FreeParameter>& free,
-                  const FeatureOptions& features)
+                  const FeatureOptions& features,
+                  std::function<bool(const std::vector<double>&)> inject_nan = nullptr,
+                  std::shared_ptr<EvaluationLog> log = nullptr)
       : record_(record), free_(free), features_(features),
-        fault_hz_(ModelFaultHz(record.setup, features.family)) {
+        fault_hz_(ModelFaultHz(record.setup, features.family)),
+        inject_nan_(std::move(inject_nan)), log_(std::move(log)) {
     const MeasuredFeatures& m = record.features;
     measured_ = m.line_db;
     measured_.insert(measured_.end(), m.shape_db.begin(), m.shape_db.end());
@@ -71,6 +101,9 @@ class RecordEvaluator {
     if (!SimulatedFeatures(x, record_.features, features_, fault_hz_, f, error)) {
       return false;
     }
+    if (inject_nan_ && inject_nan_(std::vector<double>(values, values + free_.size()))) {
+      for (double& v : *f) v = std::numeric_limits<double>::quiet_NaN();
+    }
     for (double v : *f) {
       if (!std::isfinite(v)) return Fail("a simulated feature is not finite", error);
     }
@@ -92,7 +125,17 @@ class RecordEvaluator {
   double fault_hz() const { return fault_hz_; }
 
   // residuals = (measured − simulated)/σ; jacobian row-major (residuals × parameters) in z.
+  // A failure is logged (if there is a log) with its message.
   bool Evaluate(const double* z, double* residuals, double* jacobian, std::string* error) const {
+    std::string why;
+    const bool ok = EvaluateUnlogged(z, residuals, jacobian, &why);
+    if (!ok && log_) log_->Add(why);
+    if (!ok && error != nullptr) *error = why;
+    return ok;
+  }
+
+  bool EvaluateUnlogged(const double* z, double* residuals, double* jacobian,
+                        std::string* error) const {
     const int n = num_parameters(), m = num_residuals();
     std::vector<double> values(n);
     for (int i = 0; i < n; ++i) values[i] = free_[i].FromSolver(z[i]);
@@ -120,6 +163,9 @@ class RecordEvaluator {
       if (!SimulatedFeatures(sim.acceleration, record_.features, features_, fault_hz_, &f, error)) {
         return false;
       }
+      if (inject_nan_ && inject_nan_(values)) {
+        for (Jet8& v : f) v = Jet8(std::numeric_limits<double>::quiet_NaN());
+      }
       for (int r = 0; r < m; ++r) {
         if (!ceres::isfinite(f[r])) return Fail("a simulated feature is not finite", error);
         if (first == 0) residuals[r] = (measured_[r] - f[r].a) / sigma_[r];
@@ -139,6 +185,8 @@ class RecordEvaluator {
   const std::vector<FreeParameter>& free_;
   const FeatureOptions& features_;
   double fault_hz_;
+  std::function<bool(const std::vector<double>&)> inject_nan_;
+  std::shared_ptr<EvaluationLog> log_;
   std::vector<double> measured_, sigma_;
 };
 
@@ -180,7 +228,8 @@ class Problem {
           const FeatureOptions& features, const SolveOptions& options)
       : free_(free), options_(options) {
     for (const CalibrationRecord& r : records) {
-      evaluators_.push_back(std::make_shared<RecordEvaluator>(r, free, features));
+      evaluators_.push_back(
+          std::make_shared<RecordEvaluator>(r, free, features, options.inject_nan, log_));
     }
   }
 
@@ -265,8 +314,10 @@ class Problem {
   }
 
   const std::vector<std::shared_ptr<RecordEvaluator>>& evaluators() const { return evaluators_; }
+  const EvaluationLog& log() const { return *log_; }
 
  private:
+  std::shared_ptr<EvaluationLog> log_ = std::make_shared<EvaluationLog>();
   const std::vector<FreeParameter>& free_;
   const SolveOptions& options_;
   std::vector<std::shared_ptr<RecordEvaluator>> evaluators_;
@@ -740,6 +791,28 @@ bool Calibrate(const std::vector<CalibrationRecord>& records,
   for (int i = 0; i < n; ++i) fitted[i] = out.parameters[i].value;
   for (const CalibrationRecord& record : records) {
     out.records.push_back(EvaluateFit(record, free, features, fitted));
+  }
+  // What the solver had to step around, and what the data lost.
+  out.failed_evaluations = problem.log().failures();
+  out.failure_messages = problem.log().messages();
+  if (out.failed_evaluations > 0) {
+    out.uncertainty.warnings.push_back(
+        std::to_string(out.failed_evaluations) + " model evaluations failed and were rejected "
+        "by the solver (e.g. '" + out.failure_messages.front() + "'); the result stands on the "
+        "evaluations that succeeded; if the fit ended at a bound, narrow that bound");
+  }
+  for (const CalibrationRecord& record : records) {
+    const MeasuredFeatures& m = record.features;
+    if (m.rejected_segments.empty()) continue;
+    std::string w = "record " + record.name + ": " + std::to_string(m.rejected_segments.size()) +
+                    " of " + std::to_string(m.segments_total) +
+                    " segments left out (dropout or clipping): ";
+    for (size_t k = 0; k < m.rejected_segments.size() && k < 3; ++k) {
+      w += (k ? "; " : "") + std::string("segment ") +
+           std::to_string(m.rejected_segments[k].index) + " (" + m.rejected_segments[k].reason + ")";
+    }
+    if (m.rejected_segments.size() > 3) w += "; …";
+    out.uncertainty.warnings.push_back(w);
   }
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   *result = std::move(out);

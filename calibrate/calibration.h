@@ -44,6 +44,7 @@
 #ifndef BEARINGCAL_CALIBRATE_CALIBRATION_H_
 #define BEARINGCAL_CALIBRATE_CALIBRATION_H_
 
+#include <functional>
 #include <limits>
 #include <memory>
 #include <string>
@@ -93,6 +94,15 @@ struct MeasuredFeatures {
   std::vector<double> ses_frequency_hz, ses_mean;
   // Every segment's features (S × (K + J)), for the segment bootstrap.
   std::vector<std::vector<double>> segment_features;
+  // Segments left out because they hold a dropout or clipping (signal/quality.h): the band, the
+  // tracked fundamental and every feature are taken on the others. `segments` counts the kept.
+  struct RejectedSegment {
+    int index = 0;             // 0-based, of segments_total
+    double start_s = 0, end_s = 0;
+    std::string reason;        // "dropout at 3.2010–3.2510 s", …
+  };
+  int segments_total = 0;
+  std::vector<RejectedSegment> rejected_segments;
 };
 
 // Analyses a measured record (samples converted to m/s²). `fault_hz` is the family's nominal
@@ -156,6 +166,10 @@ struct SolveOptions {
   // Jacobian evaluation). Ceres' default is 20; on CWRU 131 with six free parameters 2 reaches
   // the same optimum (cost 3534 vs 3531) with 57 instead of 94 Jacobians, while 1 stops early.
   int line_search_iterations = 2;
+  // Fault injection, for tests: the simulated features are NaN at the physical values (of the
+  // free parameters, in order) where it returns true, as a model that breaks down there would
+  // give. Such evaluations fail like any other (see CalibrationResult::failed_evaluations).
+  std::function<bool(const std::vector<double>& values)> inject_nan;
 };
 
 struct StartOutcome {
@@ -223,6 +237,12 @@ struct CalibrationResult {
   std::vector<ProfileLikelihood> profiles;
   std::vector<std::pair<double, double>> resonator_scan;  // (f_r Hz, cost) of the start's scan
   double resonator_scan_best_hz = 0;                       // 0 if no scan
+  // Model evaluations that failed (the simulation refused or diverged, or a feature was not
+  // finite) over the whole calibration: the solver rejected those steps and starts (Ceres treats
+  // a failed evaluation as an infinite cost and shrinks its trust region). The distinct messages,
+  // the first 5 in alphabetical order (so the report does not depend on thread timing).
+  int failed_evaluations = 0;
+  std::vector<std::string> failure_messages;
 };
 
 // Fits `free` to the records. False with a message for a bad setup (no records, no free

@@ -1,12 +1,14 @@
 // Measured and simulated features (calibrate/calibration.h): SES line levels and band shape.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <iomanip>
 #include <sstream>
 #include <type_traits>
 
 #include "calibrate/calibration.h"
 #include "ceres/jet.h"
+#include "signal/quality.h"
 
 namespace bearingcal {
 namespace {
@@ -165,14 +167,52 @@ bool MeasureFeatures(const Recording& recording, double fault_hz, const FeatureO
   m.fs_hz = recording.fs_hz;
   m.rpm = recording.rpm;
   m.nominal_fault_hz = fault_hz;
-  const std::vector<double> x = recording.InMetersPerSecondSquared();
+  std::vector<double> x = recording.InMetersPerSecondSquared();
   m.segment_samples = static_cast<int>(std::lround(o.segment_s * recording.fs_hz));
-  m.segments = static_cast<int>(x.size() / m.segment_samples);
-  if (m.segments < 2) {
+  m.segments_total = static_cast<int>(x.size() / m.segment_samples);
+  if (m.segments_total < 2) {
     return Fail(where + "it holds " + std::to_string(x.size()) + " samples, fewer than two " +
                     "segments of calibration.segment_s = " + Num(o.segment_s) +
                     " s; the spread of the features needs at least two",
                 error);
+  }
+  // Segments with a dropout or clipping are left out; the rest are joined end to end (a clean
+  // record is used as it is).
+  {
+    const std::vector<SignalIssue> issues = FindSignalIssues(x, m.fs_hz, QualityOptions());
+    std::vector<std::string> reasons(m.segments_total);
+    for (const SignalIssue& issue : issues) {
+      const size_t first = issue.begin / m.segment_samples;
+      const size_t last = (issue.end - 1) / m.segment_samples;
+      for (size_t s = first; s <= last && s < reasons.size(); ++s) {
+        if (!reasons[s].empty()) reasons[s] += ", ";
+        char text[96];
+        std::snprintf(text, sizeof text, "%s at %.4f–%.4f s", issue.kind.c_str(),
+                      issue.begin / m.fs_hz, issue.end / m.fs_hz);
+        reasons[s] += text;
+      }
+    }
+    std::vector<double> kept;
+    for (int s = 0; s < m.segments_total; ++s) {
+      if (reasons[s].empty()) {
+        kept.insert(kept.end(), x.begin() + static_cast<long>(s) * m.segment_samples,
+                    x.begin() + static_cast<long>(s + 1) * m.segment_samples);
+      } else {
+        m.rejected_segments.push_back({s, s * o.segment_s, (s + 1) * o.segment_s, reasons[s]});
+      }
+    }
+    m.segments = m.segments_total - static_cast<int>(m.rejected_segments.size());
+    if (m.segments < 2) {
+      return Fail(where + std::to_string(m.rejected_segments.size()) + " of " +
+                      std::to_string(m.segments_total) + " segments of " + Num(o.segment_s) +
+                      " s hold a dropout or clipping (first: segment " +
+                      std::to_string(m.rejected_segments.front().index) + ", " +
+                      m.rejected_segments.front().reason +
+                      "); a fit needs two clean segments: use a cleaner stretch of the record or "
+                      "shorter calibration.segment_s",
+                  error);
+    }
+    if (!m.rejected_segments.empty()) x = std::move(kept);
   }
   const double top_hz = (o.harmonics + 1.0) * fault_hz * (1.0 + o.slip_tolerance);
   if (!(top_hz < 0.4 * recording.fs_hz)) {

@@ -7,6 +7,7 @@ add_library(bearingcal_signal
   envelope.cc
   band_selection.cc
   fault_analysis.cc
+  quality.cc
 )
 add_library(bearingcal::signal ALIAS bearingcal_signal)
 target_include_directories(bearingcal_signal PUBLIC

@@ -1,6 +1,7 @@
 // Calibration: parameter transforms (closed forms), features of a synthetic "measured" record
 // against the model at its truth, the autodiff Jacobian against central differences, a small
 // twin fit that recovers its truth, and bad configs refused before any simulation.
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <filesystem>
@@ -223,6 +224,117 @@ TEST_F(TwinFixture, AFailingSimulationRejectsTheStepWithoutNaN) {
   const double* blocks[] = {&z};
   std::vector<double> residuals(cost->num_residuals(), 0.0);
   EXPECT_FALSE(cost->Evaluate(blocks, residuals.data(), nullptr));
+}
+
+// Fault injection: the model gives NaN features for f_r > 4200 Hz (above the start, inside the
+// bounds, where the start's resonator scan looks). Those evaluations fail, are counted and named,
+// and the fit still ends at the truth.
+TEST_F(TwinFixture, NaNEvaluationsAreRejectedCountedAndReported) {
+  SolveOptions so = OneRun();
+  so.inject_nan = [](const std::vector<double>& v) { return v[0] > 4200.0; };
+  CalibrationResult result;
+  std::string error;
+  ASSERT_TRUE(Calibrate({record_}, ThirtyPercentOff(), features_, so, &result, &error)) << error;
+  EXPECT_GT(result.failed_evaluations, 0);
+  ASSERT_FALSE(result.failure_messages.empty());
+  EXPECT_NE(result.failure_messages[0].find("not finite"), std::string::npos)
+      << result.failure_messages[0];
+  // The scan's points above 4200 Hz have no cost.
+  int scan_failed = 0;
+  for (const auto& [f, cost] : result.resonator_scan) {
+    if (f > 4200.0) {
+      EXPECT_FALSE(std::isfinite(cost)) << f;
+      ++scan_failed;
+    }
+  }
+  EXPECT_GT(scan_failed, 0);
+  EXPECT_TRUE(result.converged) << result.termination;
+  EXPECT_NEAR(result.parameters[0].value / 3000.0, 1.0, 0.05);
+  bool warned = false;
+  for (const std::string& w : result.uncertainty.warnings) {
+    warned = warned || w.find("model evaluations failed and were rejected") != std::string::npos;
+  }
+  EXPECT_TRUE(warned);
+  // Everywhere NaN: a clear failure, not a fit.
+  so.inject_nan = [](const std::vector<double>&) { return true; };
+  EXPECT_FALSE(Calibrate({record_}, ThirtyPercentOff(), features_, so, &result, &error));
+  EXPECT_NE(error.find("not finite"), std::string::npos) << error;
+}
+
+// A simulation that breaks down at the edge of the bounds: balls of K_b down to 1 N/m^1.5 sink
+// through the races (the model refuses). Multi-starts that land there fail and are reported; the
+// fit goes on from the others.
+TEST_F(TwinFixture, StartsWhereTheModelBreaksDownAreSkipped) {
+  std::vector<FreeParameter> free = ThirtyPercentOff();
+  free.push_back(Free("contact_stiffness", run_.params.contact_stiffness_n_per_m1_5, 1.0, 1e11));
+  SolveOptions so = OneRun();
+  so.starts = 4;
+  so.start_iterations = 2;
+  so.refine = 1;
+  so.max_iterations = 15;
+  CalibrationResult result;
+  std::string error;
+  ASSERT_TRUE(Calibrate({record_}, free, features_, so, &result, &error)) << error;
+  int failed_starts = 0;
+  for (const StartOutcome& s : result.starts) failed_starts += !s.ok;
+  EXPECT_GT(failed_starts, 0);
+  EXPECT_LT(failed_starts, static_cast<int>(result.starts.size()));
+  EXPECT_GT(result.failed_evaluations, 0);
+  bool validity = false;
+  for (const std::string& m : result.failure_messages) {
+    validity = validity || m.find("validity") != std::string::npos ||
+               m.find("equilibrium") != std::string::npos;
+  }
+  EXPECT_TRUE(validity) << (result.failure_messages.empty() ? "" : result.failure_messages[0]);
+  EXPECT_TRUE(std::isfinite(result.cost_final));
+  EXPECT_NEAR(result.parameters[0].value / 3000.0, 1.0, 0.05);
+}
+
+// A dropout (a run of zeros) and a clipped stretch in a record: their segments are left out,
+// said so, and the fit still recovers the truth. A record that is nearly all dropout fails
+// clearly.
+TEST_F(TwinFixture, DropoutAndClippedSegmentsAreLeftOut) {
+  Recording rec = rec_;
+  const size_t seg = static_cast<size_t>(0.5 * rec.fs_hz);
+  for (size_t i = 2 * seg + 1000; i < 2 * seg + 1600; ++i) rec.samples[i] = 0.0;  // segment 2
+  double peak = 0;
+  for (double v : rec.samples) peak = std::max(peak, std::fabs(v));
+  for (size_t i = 5 * seg + 100; i < 5 * seg + 2100; ++i) {                     // segment 5
+    rec.samples[i] = std::clamp(rec.samples[i] * 4.0, -peak, peak);
+  }
+  CalibrationRecord record;
+  std::string error;
+  ASSERT_TRUE(PrepareRecord(rec, run_.setup, run_.params, run_.simulation, features_, &record,
+                            &error))
+      << error;
+  const MeasuredFeatures& m = record.features;
+  EXPECT_EQ(m.segments_total, 8);
+  EXPECT_EQ(m.segments, 6);
+  ASSERT_EQ(m.rejected_segments.size(), 2u);
+  EXPECT_EQ(m.rejected_segments[0].index, 2);
+  EXPECT_NE(m.rejected_segments[0].reason.find("dropout at 1.0833"), std::string::npos)
+      << m.rejected_segments[0].reason;
+  EXPECT_EQ(m.rejected_segments[1].index, 5);
+  EXPECT_NE(m.rejected_segments[1].reason.find("clipping"), std::string::npos);
+  EXPECT_EQ(m.segment_features.size(), 6u);
+  CalibrationResult result;
+  ASSERT_TRUE(Calibrate({record}, ThirtyPercentOff(), features_, OneRun(), &result, &error)) << error;
+  EXPECT_TRUE(result.converged) << result.termination;
+  EXPECT_NEAR(result.parameters[0].value / 3000.0, 1.0, 0.05);
+  EXPECT_NEAR(result.parameters[1].value / 0.05, 1.0, 0.25);
+  bool warned = false;
+  for (const std::string& w : result.uncertainty.warnings) {
+    warned = warned || w.find("2 of 8 segments left out") != std::string::npos;
+  }
+  EXPECT_TRUE(warned);
+  // Seven of eight segments with a dropout: refused, with the reason and the fix.
+  for (size_t s = 0; s < 7; ++s) {
+    for (size_t i = s * seg + 10; i < s * seg + 500; ++i) rec.samples[i] = 0.0;
+  }
+  EXPECT_FALSE(PrepareRecord(rec, run_.setup, run_.params, run_.simulation, features_, &record,
+                             &error));
+  EXPECT_NE(error.find("segments of 0.5 s hold a dropout or clipping"), std::string::npos) << error;
+  EXPECT_NE(error.find("a fit needs two clean segments"), std::string::npos) << error;
 }
 
 TEST_F(TwinFixture, FitRecoversTheTruthFromThirtyPercentOff) {
