@@ -6,6 +6,7 @@ add_library(bearingcal_app_lib
   commands.cc
   diagnose.cc
   studies.cc
+  vibration_studies.cc
   batch.cc
 )
 add_library(bearingcal::app_lib ALIAS bearingcal_app_lib)

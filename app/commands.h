@@ -11,6 +11,7 @@
 
 #include <ostream>
 #include <string>
+#include <utility>
 
 namespace bearingcal {
 
@@ -32,11 +33,29 @@ struct SimulateArgs {
 };
 int RunSimulate(const SimulateArgs& args, std::ostream& out, std::ostream& err);
 
+// `bearingcal study`: the model studies (app/studies.h) and the vibration studies
+// (app/vibration_studies.h). Fields after `plot` apply to the vibration studies only; left at
+// their defaults they give the paper's conditions, and set for a model study they are an error.
 struct StudyArgs {
+  // The model-study fields; the vibration-study fields are then set by name (s.config = …).
+  StudyArgs(std::string name_ = "", std::string out_dir_ = "", std::string bearing_ = "",
+            bool plot_ = true)
+      : name(std::move(name_)),
+        out_dir(std::move(out_dir_)),
+        bearing(std::move(bearing_)),
+        plot(plot_) {}
   std::string name;
   std::string out_dir;
-  std::string bearing;  // optional; SKF 6205 by default
+  std::string bearing;  // optional; SKF 6205 by default (model studies only)
   bool plot = true;
+  // --- vibration studies ---
+  std::string config;        // base run config; empty: configs/runs/cwru_198_outer_014.yaml
+  double duration_s = 0.0;   // > 0: simulated per condition (default 2 s)
+  std::string rpms;          // "1800,2000,2200": speeds, rpm (empty: the study's default)
+  std::string loads_n;       // "500,1500": bearing loads, N (empty: the study's default)
+  double friction = 0.05;    // μ of the "with friction" runs, (0, 0.5]; = the studies' default
+  int harmonics = 0;         // > 0: BPFO orders measured (default 3)
+  std::string band;          // "LO:HI" Hz; empty: the rig's resonator frequency ±30 %
 };
 int RunStudy(const StudyArgs& args, std::ostream& out, std::ostream& err);
 

@@ -40,6 +40,10 @@ DEFINE_string(in, "", "a calibration report.json");
 DEFINE_string(manifest, "", "batch manifest YAML: the items to run (docs/configs.md)");
 DEFINE_int32(jobs, 1, "items run at a time");
 DEFINE_string(shard, "", "run only shard I of N of the manifest, written I/N (e.g. 2/8)");
+DEFINE_string(rpms, "", "vibration studies: shaft speeds, comma-separated rpm (default: the study's)");
+DEFINE_string(loads_n, "", "vibration studies: bearing loads, comma-separated N (default: the study's)");
+DEFINE_double(friction, 0.05, "vibration studies: friction coefficient of the 'with friction' runs, (0, 0.5]");
+DEFINE_int32(harmonics, 0, "vibration studies: BPFO orders measured (0: 3)");
 
 namespace {
 
@@ -61,10 +65,13 @@ const std::map<std::string, Subcommand>& Subcommands() {
         "[--mat_name=NAME]",
         {"config", "duration_s", "out", "json", "mat_name"}}},
       {"study",
-       {"the paper's film and stiffness studies (Figures 7-10) as CSV, SVG and markdown",
-        "bearingcal study --name=film_vs_load|film_vs_speed|stiffness_vs_load|stiffness_vs_speed "
-        "--out_dir=DIR [--bearing=FILE] [--nosvg]",
-        {"name", "out_dir", "bearing", "svg"}}},
+       {"the paper's film, stiffness (Figs 7-10) and vibration (Figs 20-26) studies: CSV, SVG, md",
+        "bearingcal study --name=film_vs_load|film_vs_speed|stiffness_vs_load|stiffness_vs_speed|"
+        "bpfo_vs_speed|bpfo_vs_load|friction_vs_speed|friction_vs_load --out_dir=DIR [--nosvg] "
+        "[--bearing=FILE (film/stiffness)] [--config=RUN.yaml --rpms=R1,R2,... --loads_n=F1,F2,... "
+        "--friction=MU --duration_s=S --harmonics=K --band=LO:HI (vibration)]",
+        {"name", "out_dir", "bearing", "svg", "config", "rpms", "loads_n", "friction", "duration_s",
+         "harmonics", "band"}}},
       {"diagnose",
        {"envelope diagnosis of a recording: band, squared envelope spectrum, fault verdict",
         "bearingcal diagnose --record=FILE [--channel=DE] [--fs_hz=F] [--rpm=R] --bearing=FILE "
@@ -241,5 +248,12 @@ int main(int argc, char** argv) {
                               : bearingcal::RunTwin(c, std::cout, std::cerr);
   }
   bearingcal::StudyArgs s{FLAGS_name, FLAGS_out_dir, FLAGS_bearing, FLAGS_svg};
+  s.config = FLAGS_config;
+  s.duration_s = FLAGS_duration_s;
+  s.rpms = FLAGS_rpms;
+  s.loads_n = FLAGS_loads_n;
+  s.friction = FLAGS_friction;
+  s.harmonics = FLAGS_harmonics;
+  s.band = gflags::GetCommandLineFlagInfoOrDie("band").is_default ? "" : FLAGS_band;
   return bearingcal::RunStudy(s, std::cout, std::cerr);
 }

@@ -77,53 +77,21 @@ std::vector<double> Grid(double lo, double hi, int n) {
   return x;
 }
 
-// Least-squares slope of log y against log x: the exponent of a power law.
-double LogLogSlope(const std::vector<double>& x, const std::vector<double>& y) {
-  double sx = 0, sy = 0, sxx = 0, sxy = 0;
-  const double n = static_cast<double>(x.size());
-  for (size_t i = 0; i < x.size(); ++i) {
-    const double lx = std::log(x[i]), ly = std::log(y[i]);
-    sx += lx;
-    sy += ly;
-    sxx += lx * lx;
-    sxy += lx * ly;
-  }
-  return (n * sxy - sx * sy) / (n * sxx - sx * sx);
-}
-
-std::string Num(double v, int significant = 4) {
-  std::ostringstream s;
-  s << std::setprecision(significant) << v;
-  return s.str();
-}
-
-std::string Fixed(double v, int decimals) {
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(decimals) << v;
-  return s.str();
-}
-
-// "+84.4 %" / "−19.6 %".
-std::string Percent(double ratio) {
-  const double p = 100.0 * (ratio - 1.0);
-  return (p >= 0 ? "+" : "−") + Fixed(std::fabs(p), 1) + " %";
-}
-
 // 3.39e9 → "3.39e9".
 std::string Sci(double v, int decimals = 2) {
-  if (v == 0 || !std::isfinite(v)) return Num(v);
+  if (v == 0 || !std::isfinite(v)) return StudyNum(v);
   int e = static_cast<int>(std::floor(std::log10(std::fabs(v))));
-  std::string mantissa = Fixed(v / std::pow(10.0, e), decimals);
-  if (mantissa == Fixed(10.0, decimals) || mantissa == Fixed(-10.0, decimals)) {
+  std::string mantissa = StudyFixed(v / std::pow(10.0, e), decimals);
+  if (mantissa == StudyFixed(10.0, decimals) || mantissa == StudyFixed(-10.0, decimals)) {
     ++e;
-    mantissa = Fixed(v / std::pow(10.0, e), decimals);
+    mantissa = StudyFixed(v / std::pow(10.0, e), decimals);
   }
   return mantissa + "e" + std::to_string(e);
 }
 
 // Shortest form: 0.05, 2.2e-8.
 std::string Compact(double v) {
-  std::string s = Num(v, 6);
+  std::string s = StudyNum(v, 6);
   const size_t e = s.find('e');
   if (e == std::string::npos) return s;
   std::string exponent = s.substr(e + 1);
@@ -139,7 +107,7 @@ std::string Repeat(const std::string& s, int n) {
   return out;
 }
 
-std::string Um(double m) { return Fixed(m * 1e6, 3) + " µm"; }
+std::string Um(double m) { return StudyFixed(m * 1e6, 3) + " µm"; }
 
 bool IsPaperOil(const Lubricant& l) {
   return std::fabs(l.viscosity_pa_s - kPaperViscosity) < 1e-12 &&
@@ -162,43 +130,6 @@ size_t ReferenceLubricant(const ModelStudyOptions& o) {
 
 bool InRange(double x, double lo, double hi) {
   return x >= lo * (1 - 1e-12) && x <= hi * (1 + 1e-12);
-}
-
-// --- Files ---------------------------------------------------------------------------------------
-
-struct StagedFile {
-  std::string staged, final_path;
-};
-
-void RemoveStaged(const std::vector<StagedFile>& files) {
-  for (const StagedFile& f : files) unlink(f.staged.c_str());
-}
-
-// Writes content to a temporary file next to final_path.
-bool StageFile(const std::string& final_path, const std::string& content,
-               std::vector<StagedFile>* staged, std::string* error) {
-  std::string temp = final_path + ".tmp-XXXXXX";
-  const int fd = mkstemp(temp.data());
-  if (fd < 0) {
-    *error = "cannot write " + final_path + ": " + std::strerror(errno);
-    return false;
-  }
-  size_t done = 0;
-  while (done < content.size()) {
-    const ssize_t n = write(fd, content.data() + done, content.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) break;
-    done += static_cast<size_t>(n);
-  }
-  const int write_errno = errno;
-  const bool ok = done == content.size() && fchmod(fd, 0644) == 0;
-  if (close(fd) != 0 || !ok) {
-    *error = "cannot write " + final_path + ": " + std::strerror(ok ? errno : write_errno);
-    unlink(temp.c_str());
-    return false;
-  }
-  staged->push_back({temp, final_path});
-  return true;
 }
 
 // --- CSV -----------------------------------------------------------------------------------------
@@ -229,25 +160,6 @@ std::string Csv(const ModelStudyOptions& o, const std::vector<Row>& rows) {
 
 // --- Plot ----------------------------------------------------------------------------------------
 
-// 1, 2 or 5 times a power of ten, the nearest at or above `step`.
-double NiceStep(double step) {
-  const double p = std::pow(10.0, std::floor(std::log10(step)));
-  for (double m : {1.0, 2.0, 5.0}) {
-    if (m * p >= step * (1 - 1e-9)) return m * p;
-  }
-  return 10 * p;
-}
-
-// gnuplot single-quoted string.
-std::string Quote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) {
-    out += c;
-    if (c == '\'') out += '\'';
-  }
-  return out + "'";
-}
-
 std::string PlotScript(const StudyDefinition& def, const ModelStudyOptions& o,
                        const std::vector<Row>& rows) {
   const bool load_axis = def.axis == Axis::kLoad;
@@ -272,43 +184,43 @@ std::string PlotScript(const StudyDefinition& def, const ModelStudyOptions& o,
   }
   std::ostringstream cond;
   if (load_axis) {
-    cond << o.bearing.name << ", u = " << Num(o.entrainment_speed_m_s) << " m/s";
+    cond << o.bearing.name << ", u = " << StudyNum(o.entrainment_speed_m_s) << " m/s";
   } else {
-    cond << o.bearing.name << ", Q = " << Num(o.load_n) << " N per ball";
+    cond << o.bearing.name << ", Q = " << StudyNum(o.load_n) << " N per ball";
   }
   const std::string xlabel = load_axis ? "ball load Q [N]" : "entrainment speed u [m/s]";
   const char* colors[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b"};
   auto color = [&](size_t l) { return std::string(colors[l % 6]); };
   auto lub_title = [&](size_t l) {
-    return "η_0 = " + Num(o.lubricants[l].viscosity_pa_s) + " Pa·s" +
+    return "η_0 = " + StudyNum(o.lubricants[l].viscosity_pa_s) + " Pa·s" +
            (IsPaperOil(o.lubricants[l]) ? " (paper)" : "");
   };
 
-  s << "set multiplot layout 1,2 title " << Quote(std::string(def.plot_title) + " — " + cond.str())
+  s << "set multiplot layout 1,2 title " << GnuplotQuote(std::string(def.plot_title) + " — " + cond.str())
     << "\n";
   // Room above the curves for the key; x tics at a round step, about five of them.
   const double x_span = load_axis ? o.load_max_n - o.load_min_n : o.speed_max_m_s - o.speed_min_m_s;
   s << "set grid\nset key top right font ',10'\nset offsets 0, 0, graph 0.45, 0\n"
-    << "set xtics " << NiceStep(x_span / 5) << "\nset xlabel " << Quote(xlabel) << "\n";
+    << "set xtics " << StudyNiceStep(x_span / 5) << "\nset xlabel " << GnuplotQuote(xlabel) << "\n";
   if (def.film) {
-    s << "set title " << Quote(std::string("film thickness h_{") + film_name + "}") << "\n";
+    s << "set title " << GnuplotQuote(std::string("film thickness h_{") + film_name + "}") << "\n";
     s << "set ylabel 'h [µm]'\nplot ";
     for (size_t l = 0; l < n_lub; ++l) {
       s << (l ? ", " : "") << "$lub" << l << " using 1:2 with linespoints pt 7 ps 0.5 lc rgb '"
-        << color(l) << "' title " << Quote(lub_title(l) + ", inner") << ", $lub" << l
+        << color(l) << "' title " << GnuplotQuote(lub_title(l) + ", inner") << ", $lub" << l
         << " using 1:3 with linespoints pt 6 ps 0.5 dt 2 lc rgb '" << color(l) << "' title "
-        << Quote(lub_title(l) + ", outer");
+        << GnuplotQuote(lub_title(l) + ", outer");
     }
     s << "\nset title "
-      << Quote(std::string("film stiffness k_f = Q/(") +
+      << GnuplotQuote(std::string("film stiffness k_f = Q/(") +
                (o.formula == FilmFormula::kMinimum ? "0.073" : "0.067") + " h_{" + film_name + "})")
       << "\nset ylabel 'k_f [N/m]'\nset logscale y\nset autoscale yfix\nset format y "
          "'10^{%L}'\nplot ";
     for (size_t l = 0; l < n_lub; ++l) {
       s << (l ? ", " : "") << "$lub" << l << " using 1:4 with linespoints pt 7 ps 0.5 lc rgb '"
-        << color(l) << "' title " << Quote(lub_title(l) + ", inner") << ", $lub" << l
+        << color(l) << "' title " << GnuplotQuote(lub_title(l) + ", inner") << ", $lub" << l
         << " using 1:5 with linespoints pt 6 ps 0.5 dt 2 lc rgb '" << color(l) << "' title "
-        << Quote(lub_title(l) + ", outer");
+        << GnuplotQuote(lub_title(l) + ", outer");
     }
     s << "\n";
   } else {
@@ -317,13 +229,13 @@ std::string PlotScript(const StudyDefinition& def, const ModelStudyOptions& o,
          "title 'Hertz only'";
     for (size_t l = 0; l < n_lub; ++l) {
       s << ", $lub" << l << " using 1:7 with linespoints pt 7 ps 0.5 lc rgb '" << color(l)
-        << "' title " << Quote("comprehensive, " + lub_title(l));
+        << "' title " << GnuplotQuote("comprehensive, " + lub_title(l));
     }
     s << "\nset title 'comprehensive / Hertz-only'\nset ylabel 'ratio'\nset format y '%.3f'\n"
       << "plot ";
     for (size_t l = 0; l < n_lub; ++l) {
       s << (l ? ", " : "") << "$lub" << l << " using 1:8 with linespoints pt 7 ps 0.5 lc rgb '"
-        << color(l) << "' title " << Quote(lub_title(l));
+        << color(l) << "' title " << GnuplotQuote(lub_title(l));
     }
     s << "\n";
   }
@@ -339,21 +251,21 @@ std::string Conditions(const StudyDefinition& def, const ModelStudyOptions& o) {
   const double e_prime = EffectiveModulus(g.ball_material, g.race_material);
   s << "## Conditions\n\n";
   s << "* Bearing: " << g.name << " (Z = " << g.num_balls
-    << ", d = " << Fixed(g.ball_diameter_m * 1e3, 3)
-    << " mm, D = " << Fixed(g.pitch_diameter_m * 1e3, 3) << " mm, f_i = " << g.inner_conformity
+    << ", d = " << StudyFixed(g.ball_diameter_m * 1e3, 3)
+    << " mm, D = " << StudyFixed(g.pitch_diameter_m * 1e3, 3) << " mm, f_i = " << g.inner_conformity
     << ", f_o = " << g.outer_conformity << "), E' = " << Sci(e_prime, 4) << " Pa.\n";
   s << "* Lubricants (α_p is the pressure–viscosity coefficient):\n";
   for (const Lubricant& l : o.lubricants) s << "  * " << LubricantLabel(l) << "\n";
   if (def.axis == Axis::kLoad) {
-    s << "* Entrainment speed u = " << Num(o.entrainment_speed_m_s) << " m/s; ball load Q from "
-      << Num(o.load_min_n) << " to " << Num(o.load_max_n) << " N in " << o.points
+    s << "* Entrainment speed u = " << StudyNum(o.entrainment_speed_m_s) << " m/s; ball load Q from "
+      << StudyNum(o.load_min_n) << " to " << StudyNum(o.load_max_n) << " N in " << o.points
       << " evenly spaced points.\n";
     s << "* Paper (§4.3.2, " << def.figure
       << "): SKF 6205, LGMT3, η₀ = 0.05 Pa·s, α = 2.2e-8 m²/N, u_b = 3 m/s, radial load F "
          "100–2000 N.\n";
   } else {
-    s << "* Ball load Q = " << Num(o.load_n) << " N; entrainment speed u from "
-      << Num(o.speed_min_m_s) << " to " << Num(o.speed_max_m_s) << " m/s in " << o.points
+    s << "* Ball load Q = " << StudyNum(o.load_n) << " N; entrainment speed u from "
+      << StudyNum(o.speed_min_m_s) << " to " << StudyNum(o.speed_max_m_s) << " m/s in " << o.points
       << " evenly spaced points.\n";
     s << "* Paper (§4.3.3, " << def.figure
       << "): η₀ = 0.05 Pa·s, α = 2.2e-8 m²/N, radial load F = 1500 N, u_b varied (range not "
@@ -372,7 +284,7 @@ std::string Conditions(const StudyDefinition& def, const ModelStudyOptions& o) {
   if (std::fabs(o.entrainment_speed_m_s - kPaperSpeed) < 1e-12 && def.axis == Axis::kLoad) {
     s << "* The paper's 3 m/s is close to the inner-race surface speed at 1772 rpm (2.89 m/s); "
          "the Hamrock–Dowson kinematic mean speed there is "
-      << Fixed(KinematicEntrainmentSpeed(g, 1772.0), 3) << " m/s (films ≈ 31 % thinner).\n";
+      << StudyFixed(KinematicEntrainmentSpeed(g, 1772.0), 3) << " m/s (films ≈ 31 % thinner).\n";
   }
   return s.str() + "\n";
 }
@@ -444,13 +356,13 @@ std::string Summary(const StudyDefinition& def, const ModelStudyOptions& o,
     if (!InRange(m, x_lo, x_hi)) continue;
     const Row r = at(lub, m);
     const BallStiffness& b = r.chosen;
-    s << "| " << Num(m) << " | " << Fixed(r.minimum.film_inner_m * 1e6, 3) << " | "
-      << Fixed(r.minimum.film_outer_m * 1e6, 3) << " | " << Fixed(r.central.film_inner_m * 1e6, 3)
-      << " | " << Fixed(r.central.film_outer_m * 1e6, 3) << " | "
+    s << "| " << StudyNum(m) << " | " << StudyFixed(r.minimum.film_inner_m * 1e6, 3) << " | "
+      << StudyFixed(r.minimum.film_outer_m * 1e6, 3) << " | " << StudyFixed(r.central.film_inner_m * 1e6, 3)
+      << " | " << StudyFixed(r.central.film_outer_m * 1e6, 3) << " | "
       << Sci(b.film_stiffness_inner_n_per_m) << " | " << Sci(b.film_stiffness_outer_n_per_m)
       << " | " << Sci(b.hertz_inner_n_per_m) << " | " << Sci(b.hertz_outer_n_per_m) << " | "
       << Sci(b.hertz_only_n_per_m) << " | " << Sci(b.comprehensive_n_per_m) << " | "
-      << Fixed(Ratio(b), 4) << " |\n";
+      << StudyFixed(Ratio(b), 4) << " |\n";
   }
   s << "\n";
 
@@ -461,37 +373,37 @@ std::string Summary(const StudyDefinition& def, const ModelStudyOptions& o,
   const double comp_change = hi.chosen.comprehensive_n_per_m / lo.chosen.comprehensive_n_per_m;
   const double hertz_change = hi.chosen.hertz_only_n_per_m / lo.chosen.hertz_only_n_per_m;
   const double outer_over_inner = lo.chosen.film_outer_m / lo.chosen.film_inner_m;
-  s << "## Trend (" << LubricantLabel(lub) << ", " << var << " = " << Num(x_lo) << " → "
-    << Num(x_hi) << unit << ")\n\n";
+  s << "## Trend (" << LubricantLabel(lub) << ", " << var << " = " << StudyNum(x_lo) << " → "
+    << StudyNum(x_hi) << unit << ")\n\n";
   s << "* " << h_name << ",i " << Direction(h_change) << " " << Um(lo.chosen.film_inner_m) << " → "
-    << Um(hi.chosen.film_inner_m) << " (" << Percent(h_change) << "); fitted power law " << h_name
-    << " ∝ " << var << "^" << Fixed(LogLogSlope(x, h_i), 3) << " (outer race: ^"
-    << Fixed(LogLogSlope(x, h_o), 3) << "). The outer film is " << Percent(outer_over_inner)
+    << Um(hi.chosen.film_inner_m) << " (" << StudyPercent(h_change) << "); fitted power law " << h_name
+    << " ∝ " << var << "^" << StudyFixed(StudyLogLogSlope(x, h_i), 3) << " (outer race: ^"
+    << StudyFixed(StudyLogLogSlope(x, h_o), 3) << "). The outer film is " << StudyPercent(outer_over_inner)
     << " thicker than the inner (larger R_x).\n";
   s << "* Film stiffness k_f,i " << Direction(kf_change) << " "
     << Sci(lo.chosen.film_stiffness_inner_n_per_m) << " → "
-    << Sci(hi.chosen.film_stiffness_inner_n_per_m) << " N/m (×" << Num(kf_change, 3) << "); k_f ∝ "
-    << var << "^" << Fixed(LogLogSlope(x, kf_i), 3) << ".\n";
+    << Sci(hi.chosen.film_stiffness_inner_n_per_m) << " N/m (×" << StudyNum(kf_change, 3) << "); k_f ∝ "
+    << var << "^" << StudyFixed(StudyLogLogSlope(x, kf_i), 3) << ".\n";
   s << "* Comprehensive ball stiffness " << Direction(comp_change) << " "
     << Sci(lo.chosen.comprehensive_n_per_m) << " → " << Sci(hi.chosen.comprehensive_n_per_m)
-    << " N/m (" << Percent(comp_change) << "; ∝ " << var << "^" << Fixed(LogLogSlope(x, k_comp), 4)
-    << "); Hertz-only " << Percent(hertz_change) << ". The film lowers it by "
-    << Fixed(100 * (1 - Ratio(lo.chosen)), 2) << " % at " << var << " = " << Num(x_lo) << unit
-    << " and " << Fixed(100 * (1 - Ratio(hi.chosen)), 2) << " % at " << Num(x_hi) << unit
+    << " N/m (" << StudyPercent(comp_change) << "; ∝ " << var << "^" << StudyFixed(StudyLogLogSlope(x, k_comp), 4)
+    << "); Hertz-only " << StudyPercent(hertz_change) << ". The film lowers it by "
+    << StudyFixed(100 * (1 - Ratio(lo.chosen)), 2) << " % at " << var << " = " << StudyNum(x_lo) << unit
+    << " and " << StudyFixed(100 * (1 - Ratio(hi.chosen)), 2) << " % at " << StudyNum(x_hi) << unit
     << ": it is Hertz-dominated.\n";
   if (o.lubricants.size() > 1) {
     const double x_mid = load_axis ? (InRange(500, x_lo, x_hi) ? 500.0 : x_lo)
                                    : (InRange(3, x_lo, x_hi) ? 3.0 : x_lo);
     const Row base = at(lub, x_mid);
-    s << "* Viscosity, at " << var << " = " << Num(x_mid) << unit << ":";
+    s << "* Viscosity, at " << var << " = " << StudyNum(x_mid) << unit << ":";
     for (size_t l = 0; l < o.lubricants.size(); ++l) {
       if (l == ref) continue;
       const Row r = at(o.lubricants[l], x_mid);
-      s << " η₀ = " << Num(o.lubricants[l].viscosity_pa_s) << " Pa·s gives " << h_name << ",i "
+      s << " η₀ = " << StudyNum(o.lubricants[l].viscosity_pa_s) << " Pa·s gives " << h_name << ",i "
         << Um(r.chosen.film_inner_m) << " ("
-        << Percent(r.chosen.film_inner_m / base.chosen.film_inner_m)
+        << StudyPercent(r.chosen.film_inner_m / base.chosen.film_inner_m)
         << ") and comprehensive stiffness "
-        << Percent(r.chosen.comprehensive_n_per_m / base.chosen.comprehensive_n_per_m) << ";";
+        << StudyPercent(r.chosen.comprehensive_n_per_m / base.chosen.comprehensive_n_per_m) << ";";
     }
     s << " relative to the paper's oil (h ∝ η₀^0.68; stiffness changes are a fraction of a "
          "percent).\n";
@@ -505,9 +417,9 @@ std::string Summary(const StudyDefinition& def, const ModelStudyOptions& o,
     v.push_back(
         {"\"with the increasing of radial load, the bearing oil film stiffness also would "
          "increase, and the oil film thickness would decrease\" (§4.3.2, Fig. 7)",
-         h_name + std::string(",i ") + Percent(h_change) + " and k_f,i ×" + Num(kf_change, 3) +
-             " over " + Num(x_lo) + "–" + Num(x_hi) + " N (h ∝ Q^" + Fixed(LogLogSlope(x, h_i), 3) +
-             ", k_f ∝ Q^" + Fixed(LogLogSlope(x, kf_i), 3) + ")",
+         h_name + std::string(",i ") + StudyPercent(h_change) + " and k_f,i ×" + StudyNum(kf_change, 3) +
+             " over " + StudyNum(x_lo) + "–" + StudyNum(x_hi) + " N (h ∝ Q^" + StudyFixed(StudyLogLogSlope(x, h_i), 3) +
+             ", k_f ∝ Q^" + StudyFixed(StudyLogLogSlope(x, kf_i), 3) + ")",
          ok ? "reproduced" : "contradicted"});
   } else if (load_axis) {
     const bool have = InRange(100, x_lo, x_hi) && InRange(600, x_lo, x_hi) &&
@@ -518,12 +430,12 @@ std::string Summary(const StudyDefinition& def, const ModelStudyOptions& o,
       const double k1200 = at(lub, 1200).chosen.comprehensive_n_per_m;
       const double k2000 = at(lub, 2000).chosen.comprehensive_n_per_m;
       const std::string numbers =
-          "100→600 N " + Percent(k600 / k100) + ", 600→1200 N " + Percent(k1200 / k600) +
-          ", 1200→2000 N " + Percent(k2000 / k1200) +
-          " (per 100 N: " + Fixed(100 * (std::pow(k600 / k100, 0.2) - 1), 1) + " %, " +
-          Fixed(100 * (std::pow(k1200 / k600, 1.0 / 6) - 1), 1) + " %, " +
-          Fixed(100 * (std::pow(k2000 / k1200, 1.0 / 8) - 1), 1) + " %); k ∝ Q^" +
-          Fixed(LogLogSlope(x, k_comp), 3);
+          "100→600 N " + StudyPercent(k600 / k100) + ", 600→1200 N " + StudyPercent(k1200 / k600) +
+          ", 1200→2000 N " + StudyPercent(k2000 / k1200) +
+          " (per 100 N: " + StudyFixed(100 * (std::pow(k600 / k100, 0.2) - 1), 1) + " %, " +
+          StudyFixed(100 * (std::pow(k1200 / k600, 1.0 / 6) - 1), 1) + " %, " +
+          StudyFixed(100 * (std::pow(k2000 / k1200, 1.0 / 8) - 1), 1) + " %); k ∝ Q^" +
+          StudyFixed(StudyLogLogSlope(x, k_comp), 3);
       v.push_back(
           {"\"the comprehensive stiffness of the bearing is strengthened with the increase "
            "of radial load\"; 100→600 N \"sharp\", 600→1200 N \"slow\" (§4.3.2, Fig. 8)",
@@ -531,14 +443,14 @@ std::string Summary(const StudyDefinition& def, const ModelStudyOptions& o,
            k600 > k100 && k1200 > k600 && k2000 > k1200 ? "reproduced" : "contradicted"});
       const bool flat = k2000 / k1200 - 1 < kAlmostNoChange;
       v.push_back({"\"there is almost no change from 1200 N to 2000 N\" (§4.3.2, Fig. 8)",
-                   "1200→2000 N " + Percent(k2000 / k1200) + " (\"almost no change\" taken as < " +
-                       Fixed(100 * kAlmostNoChange, 0) + " %); Q^(1/3) has no plateau",
+                   "1200→2000 N " + StudyPercent(k2000 / k1200) + " (\"almost no change\" taken as < " +
+                       StudyFixed(100 * kAlmostNoChange, 0) + " %); Q^(1/3) has no plateau",
                    flat ? "reproduced" : "contradicted"});
     } else {
       v.push_back(
           {"comprehensive stiffness: sharp rise 100→600 N, almost none 1200→2000 N "
            "(Fig. 8)",
-           "the load range " + Num(x_lo) + "–" + Num(x_hi) +
+           "the load range " + StudyNum(x_lo) + "–" + StudyNum(x_hi) +
                " N does not contain the paper's 100/600/1200/2000 N",
            "not checked"});
     }
@@ -546,8 +458,8 @@ std::string Summary(const StudyDefinition& def, const ModelStudyOptions& o,
     v.push_back(
         {"the oil film noticeably changes the comprehensive stiffness (implied by §4.3, "
          "\"Comprehensive Stiffness Affected by Oil Film\")",
-         "film lowers the ball stiffness by " + Fixed(100 * (1 - Ratio(lo.chosen)), 2) + " % at " +
-             Num(x_lo) + " N, " + Fixed(100 * (1 - Ratio(hi.chosen)), 2) + " % at " + Num(x_hi) +
+         "film lowers the ball stiffness by " + StudyFixed(100 * (1 - Ratio(lo.chosen)), 2) + " % at " +
+             StudyNum(x_lo) + " N, " + StudyFixed(100 * (1 - Ratio(hi.chosen)), 2) + " % at " + StudyNum(x_hi) +
              " N; the curve's shape is Hertz's",
          film_effect < kAlmostNoChange ? "contradicted (the effect is a few per cent at most)"
                                        : "reproduced"});
@@ -556,9 +468,9 @@ std::string Summary(const StudyDefinition& def, const ModelStudyOptions& o,
         {"\"as the entrainment velocity increases, the bearing oil film stiffness would "
          "increase, and the oil film thickness would decrease\" (§4.3.3, Figs 9–10; also "
          "the abstract and conclusion 2)",
-         h_name + std::string(",i ") + Percent(h_change) + " (×" + Num(h_change, 3) + ", h ∝ u^" +
-             Fixed(LogLogSlope(x, h_i), 3) + "), k_f,i ×" + Num(kf_change, 3) + " over " +
-             Num(x_lo) + "–" + Num(x_hi) + " m/s",
+         h_name + std::string(",i ") + StudyPercent(h_change) + " (×" + StudyNum(h_change, 3) + ", h ∝ u^" +
+             StudyFixed(StudyLogLogSlope(x, h_i), 3) + "), k_f,i ×" + StudyNum(kf_change, 3) + " over " +
+             StudyNum(x_lo) + "–" + StudyNum(x_hi) + " m/s",
          h_change > 1.0 && kf_change < 1.0 ? "contradicted (both directions reversed)"
                                            : "reproduced"});
   } else {
@@ -566,8 +478,8 @@ std::string Summary(const StudyDefinition& def, const ModelStudyOptions& o,
     v.push_back(
         {"\"a clear trend of decreasing in the comprehensive stiffness of the bearing with "
          "the entrainment velocity increasing\" (§4.3.3, Fig. 10)",
-         "comprehensive " + Percent(comp_change) + " over " + Num(x_lo) + "–" + Num(x_hi) +
-             " m/s at Q = " + Num(o.load_n) + " N; Hertz-only unchanged",
+         "comprehensive " + StudyPercent(comp_change) + " over " + StudyNum(x_lo) + "–" + StudyNum(x_hi) +
+             " m/s at Q = " + StudyNum(o.load_n) + " N; Hertz-only unchanged",
          !falls                              ? "contradicted"
          : 1 - comp_change < kAlmostNoChange ? "direction reproduced; the size is not a "
                                                "\"clear trend\""
@@ -577,7 +489,7 @@ std::string Summary(const StudyDefinition& def, const ModelStudyOptions& o,
          "comprehensive stiffness would decrease\"",
          "under the paper's own series model (Eq. 26) k_H does not depend on u, so a "
          "rising k_f can only raise the comprehensive stiffness; here k_f,i ×" +
-             Num(kf_change, 3) + " and the stiffness " + Percent(comp_change),
+             StudyNum(kf_change, 3) + " and the stiffness " + StudyPercent(comp_change),
          "self-contradictory; the formulas side with the stiffness decreasing"});
   }
   if (o.lubricants.size() > 1) {
@@ -598,9 +510,9 @@ std::string Summary(const StudyDefinition& def, const ModelStudyOptions& o,
         {"\"lubricating oils with different viscosities have a certain influence on the "
          "bearing oil film thickness and comprehensive stiffness\" (abstract)",
          "η₀ from " + Compact(lub.viscosity_pa_s) + " Pa·s to the others: film ×" +
-             Num(h_min_ratio, 3) + " to ×" + Num(h_max_ratio, 3) +
-             "; comprehensive stiffness differs by at most " + Fixed(100 * k_spread, 2) +
-             " % over " + Num(x_lo) + "–" + Num(x_hi) + unit,
+             StudyNum(h_min_ratio, 3) + " to ×" + StudyNum(h_max_ratio, 3) +
+             "; comprehensive stiffness differs by at most " + StudyFixed(100 * k_spread, 2) +
+             " % over " + StudyNum(x_lo) + "–" + StudyNum(x_hi) + unit,
          k_spread < kAlmostNoChange ? "reproduced for the film; negligible for the stiffness"
                                     : "reproduced"});
   }
@@ -628,6 +540,145 @@ std::string JoinNames() {
 }
 
 }  // namespace
+
+// --- Shared by the study families (declared in studies.h) ---------------------------------------
+
+std::string StudyNum(double v, int significant) {
+  std::ostringstream s;
+  s << std::setprecision(significant) << v;
+  return s.str();
+}
+
+std::string StudyFixed(double v, int decimals) {
+  std::ostringstream s;
+  s << std::fixed << std::setprecision(decimals) << v;
+  return s.str();
+}
+
+std::string StudyPercent(double ratio) {
+  const double p = 100.0 * (ratio - 1.0);
+  return (p >= 0 ? "+" : "−") + StudyFixed(std::fabs(p), 1) + " %";
+}
+
+double StudyLogLogSlope(const std::vector<double>& x, const std::vector<double>& y) {
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  const double n = static_cast<double>(x.size());
+  for (size_t i = 0; i < x.size(); ++i) {
+    const double lx = std::log(x[i]), ly = std::log(y[i]);
+    sx += lx;
+    sy += ly;
+    sxx += lx * lx;
+    sxy += lx * ly;
+  }
+  return (n * sxy - sx * sy) / (n * sxx - sx * sx);
+}
+
+double StudyNiceStep(double step) {
+  const double p = std::pow(10.0, std::floor(std::log10(step)));
+  for (double m : {1.0, 2.0, 5.0}) {
+    if (m * p >= step * (1 - 1e-9)) return m * p;
+  }
+  return 10 * p;
+}
+
+std::string GnuplotQuote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) {
+    out += c;
+    if (c == '\'') out += '\'';
+  }
+  return out + "'";
+}
+
+bool PrepareStudyOutput(const std::string& name, const std::string& out_dir, bool plot,
+                        std::string* error) {
+  if (plot && !GnuplotAvailable(nullptr)) {
+    *error = "study " + name + ": a plot was requested but gnuplot cannot be run ('" +
+             GnuplotExecutable() +
+             "' not found or not working); install it with `apt-get install gnuplot-nox`, or "
+             "turn plotting off (the options' plot = false, --nosvg)";
+    return false;
+  }
+  if (out_dir.empty()) {
+    *error = "study " + name + ": empty output directory";
+    return false;
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(out_dir, ec);
+  if (ec || !std::filesystem::is_directory(out_dir)) {
+    *error = "study " + name + ": cannot create the output directory " + out_dir + ": " +
+             (ec ? ec.message() : std::string("exists and is not a directory"));
+    return false;
+  }
+  return true;
+}
+
+StagedStudyFiles::~StagedStudyFiles() { Discard(); }
+
+void StagedStudyFiles::Discard() {
+  for (const File& f : files_) unlink(f.staged.c_str());
+  files_.clear();
+}
+
+bool StagedStudyFiles::Add(const std::string& final_path, const std::string& content,
+                           std::string* error) {
+  std::string temp = final_path + ".tmp-XXXXXX";
+  const int fd = mkstemp(temp.data());
+  if (fd < 0) {
+    *error = "cannot write " + final_path + ": " + std::strerror(errno);
+    return false;
+  }
+  size_t done = 0;
+  while (done < content.size()) {
+    const ssize_t n = write(fd, content.data() + done, content.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) break;
+    done += static_cast<size_t>(n);
+  }
+  const int write_errno = errno;
+  const bool ok = done == content.size() && fchmod(fd, 0644) == 0;
+  if (close(fd) != 0 || !ok) {
+    *error = "cannot write " + final_path + ": " + std::strerror(ok ? errno : write_errno);
+    unlink(temp.c_str());
+    return false;
+  }
+  files_.push_back({temp, final_path});
+  return true;
+}
+
+bool StagedStudyFiles::AddPlot(const std::string& final_path, const std::string& script,
+                               std::string* error) {
+  // RenderGnuplot writes atomically to its target; the target is itself a staging name here.
+  std::string temp = final_path + ".tmp-XXXXXX";
+  const int fd = mkstemp(temp.data());
+  if (fd < 0) {
+    *error = "cannot write " + final_path + ": " + std::strerror(errno);
+    return false;
+  }
+  close(fd);
+  files_.push_back({temp, final_path});
+  std::string plot_error;
+  if (!RenderGnuplot(script, temp, &plot_error)) {
+    *error = "plotting " + final_path + " failed: " + plot_error;
+    return false;
+  }
+  return true;
+}
+
+bool StagedStudyFiles::Commit(std::string* error) {
+  for (size_t i = 0; i < files_.size(); ++i) {
+    if (std::rename(files_[i].staged.c_str(), files_[i].final_path.c_str()) != 0) {
+      *error = "cannot rename " + files_[i].staged + " to " + files_[i].final_path + ": " +
+               std::strerror(errno);
+      files_.erase(files_.begin(), files_.begin() + static_cast<std::ptrdiff_t>(i));
+      Discard();
+      return false;
+    }
+  }
+  files_.clear();
+  return true;
+}
+
 
 std::vector<std::string> ModelStudyNames() {
   std::vector<std::string> names;
@@ -693,24 +744,7 @@ bool RunModelStudy(const std::string& name, const ModelStudyOptions& options,
     err = "study " + name + ": " + err;
     return false;
   }
-  if (options.plot && !GnuplotAvailable(nullptr)) {
-    err = "study " + name + ": a plot was requested but gnuplot cannot be run ('" +
-          GnuplotExecutable() +
-          "' not found or not working); install it with `apt-get install gnuplot-nox`, or turn "
-          "plotting off (ModelStudyOptions::plot = false, --nosvg)";
-    return false;
-  }
-  if (out_dir.empty()) {
-    err = "study " + name + ": empty output directory";
-    return false;
-  }
-  std::error_code ec;
-  std::filesystem::create_directories(out_dir, ec);
-  if (ec || !std::filesystem::is_directory(out_dir)) {
-    err = "study " + name + ": cannot create the output directory " + out_dir + ": " +
-          (ec ? ec.message() : std::string("exists and is not a directory"));
-    return false;
-  }
+  if (!PrepareStudyOutput(name, out_dir, options.plot, &err)) return false;
 
   // Compute.
   std::vector<Row> rows;
@@ -731,42 +765,13 @@ bool RunModelStudy(const std::string& name, const ModelStudyOptions& options,
   if (options.plot) finals.push_back(base + ".svg");
   finals.push_back(base + ".md");
 
-  std::vector<StagedFile> staged;
-  if (!StageFile(base + ".csv", Csv(options, rows), &staged, &err)) {
-    err = "study " + name + ": " + err;
-    return false;
-  }
-  if (options.plot) {
-    // RenderGnuplot writes atomically to its target; the target is itself a staging name here.
-    std::string svg_stage = base + ".svg.tmp-XXXXXX";
-    const int fd = mkstemp(svg_stage.data());
-    if (fd < 0) {
-      err = "study " + name + ": cannot write " + base + ".svg: " + std::strerror(errno);
-      RemoveStaged(staged);
-      return false;
-    }
-    close(fd);
-    staged.push_back({svg_stage, base + ".svg"});
-    std::string plot_error;
-    if (!RenderGnuplot(PlotScript(*def, options, rows), svg_stage, &plot_error)) {
-      err = "study " + name + ": plotting " + base + ".svg failed: " + plot_error;
-      RemoveStaged(staged);
-      return false;
-    }
-  }
+  StagedStudyFiles staged;  // removed again unless committed
   const std::string summary = Summary(*def, options, rows, finals);
-  if (!StageFile(base + ".md", summary, &staged, &err)) {
+  if (!staged.Add(base + ".csv", Csv(options, rows), &err) ||
+      (options.plot && !staged.AddPlot(base + ".svg", PlotScript(*def, options, rows), &err)) ||
+      !staged.Add(base + ".md", summary, &err) || !staged.Commit(&err)) {
     err = "study " + name + ": " + err;
-    RemoveStaged(staged);
     return false;
-  }
-  for (size_t i = 0; i < staged.size(); ++i) {
-    if (std::rename(staged[i].staged.c_str(), staged[i].final_path.c_str()) != 0) {
-      err = "study " + name + ": cannot rename " + staged[i].staged + " to " +
-            staged[i].final_path + ": " + std::strerror(errno);
-      for (size_t j = i; j < staged.size(); ++j) unlink(staged[j].staged.c_str());
-      return false;
-    }
   }
   if (output != nullptr) {
     output->files_written = finals;

@@ -112,6 +112,57 @@ struct StudyOutput {
 bool RunModelStudy(const std::string& name, const ModelStudyOptions& options,
                    const std::string& out_dir, StudyOutput* output, std::string* error);
 
+// --- Shared by the study families (this file's model studies and app/vibration_studies.h) -------
+
+// Before computing anything: with `plot`, that gnuplot can be run (else the message says to
+// `apt-get install gnuplot-nox` or to turn plotting off); that out_dir is non-empty and exists or
+// can be created. False with *error ("study <name>: …", naming the path and the reason).
+bool PrepareStudyOutput(const std::string& name, const std::string& out_dir, bool plot,
+                        std::string* error);
+
+// A study's output files, written all-or-nothing: each is staged under a temporary name
+// (<final>.tmp-XXXXXX) next to its final path, and Commit renames them all into place. Staged
+// files that are not committed are removed when the set is destroyed, so a study that fails at
+// any point leaves none of its files behind (and an earlier complete set as it was).
+//
+//   StagedStudyFiles files;
+//   if (!files.Add(base + ".csv", csv, &error) || !files.AddPlot(base + ".svg", script, &error) ||
+//       !files.Add(base + ".md", md, &error) || !files.Commit(&error)) return Fail(error);
+class StagedStudyFiles {
+ public:
+  StagedStudyFiles() = default;
+  StagedStudyFiles(const StagedStudyFiles&) = delete;
+  StagedStudyFiles& operator=(const StagedStudyFiles&) = delete;
+  ~StagedStudyFiles();
+
+  // Stages `content` for final_path. False with *error naming final_path and the reason.
+  bool Add(const std::string& final_path, const std::string& content, std::string* error);
+  // Renders a gnuplot script (reports/gnuplot.h: no `set terminal`/`set output`) to an SVG staged
+  // for final_path. False with gnuplot's message.
+  bool AddPlot(const std::string& final_path, const std::string& gnuplot_script,
+               std::string* error);
+  // Renames every staged file onto its final path, in the order added.
+  bool Commit(std::string* error);
+
+ private:
+  void Discard();
+  struct File {
+    std::string staged, final_path;
+  };
+  std::vector<File> files_;
+};
+
+// Number formatting for summaries and plot scripts.
+std::string StudyNum(double v, int significant = 4);  // 4 significant digits: 0.3595, 1.51e+07
+std::string StudyFixed(double v, int decimals);       // fixed decimals
+std::string StudyPercent(double ratio);               // 1.844 → "+84.4 %", 0.804 → "−19.6 %"
+// Least-squares slope of log y against log x (the exponent of a power law); x, y > 0.
+double StudyLogLogSlope(const std::vector<double>& x, const std::vector<double>& y);
+// 1, 2 or 5 times a power of ten, the nearest at or above `step` (axis tic spacing).
+double StudyNiceStep(double step);
+// A gnuplot single-quoted string literal ('' for a quote inside).
+std::string GnuplotQuote(const std::string& s);
+
 }  // namespace bearingcal
 
 #endif  // BEARINGCAL_APP_STUDIES_H_

@@ -170,7 +170,10 @@ TEST_F(CliTest, HelpForEverySubcommandListsItsFlags) {
   const std::vector<std::pair<std::string, std::vector<std::string>>> subcommands = {
       {"frequencies", {"--bearing", "--rpm", "--json"}},
       {"simulate", {"--config", "--duration_s", "--out", "--json", "--mat_name"}},
-      {"study", {"--name", "--out_dir", "--bearing", "--svg"}},
+      {"study", {"--name", "--out_dir", "--bearing", "--svg", "--config", "--rpms", "--loads_n",
+                 "--friction", "--duration_s", "--harmonics", "--band"}},
+      {"batch", {"--manifest", "--out_dir", "--jobs", "--shard", "--quiet"}},
+      {"summary", {"--manifest", "--out_dir"}},
   };
   for (const auto& [name, flags] : subcommands) {
     for (const char* help : {"--help", "-h"}) {
@@ -533,6 +536,49 @@ TEST_F(CliTest, StudyBadInput) {
   EXPECT_EQ(r.exit_code, 2) << r;
   EXPECT_TRUE(HasText(r.err, "missing.yaml"));
   EXPECT_TRUE(NothingWrittenBut({}));
+}
+
+TEST_F(CliTest, VibrationStudyTakesItsFlagsFromTheCommandLine) {
+  // A reduced Fig. 21 through the binary: two speeds, one load, 0.5 s each; the BPFO line rises
+  // with speed (vibration_studies_test checks the physics; this checks the flags arrive).
+  const RunResult r = Run("study --name=bpfo_vs_speed --out_dir=out --nosvg --rpms=1800,2400 "
+                          "--loads_n=500 --duration_s=0.5 --harmonics=2 --band=2300:4300");
+  ASSERT_EQ(r.exit_code, 0) << r;
+  std::istringstream csv(ReadFile(work_ / "out" / "bpfo_vs_speed.csv"));
+  std::string header, line;
+  std::getline(csv, header);
+  std::vector<std::string> names;
+  {
+    std::istringstream h(header);
+    for (std::string c; std::getline(h, c, ',');) names.push_back(c);
+  }
+  std::vector<std::vector<std::string>> rows;
+  while (std::getline(csv, line)) {
+    std::istringstream l(line);
+    std::vector<std::string> cells;
+    for (std::string c; std::getline(l, c, ',');) cells.push_back(c);
+    rows.push_back(cells);
+  }
+  ASSERT_EQ(rows.size(), 2u) << header;
+  const auto column = [&](const std::string& name) {
+    for (size_t i = 0; i < names.size(); ++i) {
+      if (names[i] == name) return i;
+    }
+    ADD_FAILURE() << "no column " << name << " in " << header;
+    return size_t{0};
+  };
+  const size_t rpm = column("rpm"), a1 = column("h1_amplitude_m_s2");
+  EXPECT_EQ(std::stod(rows[0][rpm]), 1800.0);
+  EXPECT_EQ(std::stod(rows[1][rpm]), 2400.0);
+  EXPECT_GT(std::stod(rows[1][a1]), std::stod(rows[0][a1]));
+  EXPECT_EQ(header.find("h3_"), std::string::npos) << header;  // --harmonics=2
+
+  RunResult bad = Run("study --name=bpfo_vs_speed --out_dir=out2 --friction=0");
+  EXPECT_EQ(bad.exit_code, 2) << bad;
+  EXPECT_TRUE(HasText(bad.err, "friction"));
+  bad = Run("study --name=film_vs_load --out_dir=out2 --rpms=1800");
+  EXPECT_EQ(bad.exit_code, 2) << bad;
+  EXPECT_FALSE(fs::exists(work_ / "out2"));
 }
 
 // --- diagnose and envelope ---
