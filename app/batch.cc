@@ -44,11 +44,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
-int Fail(std::ostream& err, int code, const std::string& message) {
-  err << "bearingcal: " << message << "\n";
-  return code;
-}
-
 const std::vector<std::string> kKinds = {"calibrate", "twin", "simulate", "diagnose"};
 
 // Which keys each kind takes (besides name and kind).

@@ -23,11 +23,6 @@ namespace {
 using nlohmann::json;
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-int Fail(std::ostream& err, int code, const std::string& message) {
-  err << "bearingcal: " << message << "\n";
-  return code;
-}
-
 std::string Fmt(double v, int precision = 4) {
   std::ostringstream s;
   s << std::setprecision(precision) << v;

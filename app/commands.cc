@@ -34,11 +34,6 @@ namespace {
 
 using nlohmann::json;
 
-int Fail(std::ostream& err, int code, const std::string& message) {
-  err << "bearingcal: " << message << "\n";
-  return code;
-}
-
 bool ParentWritable(const std::string& path, std::string* error) {
   namespace fs = std::filesystem;
   fs::path parent = fs::path(path).parent_path();
@@ -426,6 +421,11 @@ int RunStudy(const StudyArgs& args, std::ostream& out, std::ostream& err) {
   out << output.summary_markdown;
   for (const auto& f : output.files_written) out << "wrote " << f << "\n";
   return kExitOk;
+}
+
+int Fail(std::ostream& err, int code, const std::string& message) {
+  err << "bearingcal: " << message << "\n";
+  return code;
 }
 
 }  // namespace bearingcal

@@ -17,6 +17,9 @@ namespace bearingcal {
 
 enum ExitCode { kExitOk = 0, kExitBadInput = 2, kExitModelFailure = 3, kExitWriteFailure = 4 };
 
+// Writes "bearingcal: <message>" and a newline to err; returns code (return Fail(err, 2, "...")).
+int Fail(std::ostream& err, int code, const std::string& message);
+
 struct FrequenciesArgs {
   std::string bearing;  // bearing YAML
   double rpm = 0.0;

@@ -581,15 +581,6 @@ double StudyNiceStep(double step) {
   return 10 * p;
 }
 
-std::string GnuplotQuote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) {
-    out += c;
-    if (c == '\'') out += '\'';
-  }
-  return out + "'";
-}
-
 bool PrepareStudyOutput(const std::string& name, const std::string& out_dir, bool plot,
                         std::string* error) {
   if (plot && !GnuplotAvailable(nullptr)) {

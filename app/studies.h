@@ -160,8 +160,6 @@ std::string StudyPercent(double ratio);               // 1.844 → "+84.4 %", 0.
 double StudyLogLogSlope(const std::vector<double>& x, const std::vector<double>& y);
 // 1, 2 or 5 times a power of ten, the nearest at or above `step` (axis tic spacing).
 double StudyNiceStep(double step);
-// A gnuplot single-quoted string literal ('' for a quote inside).
-std::string GnuplotQuote(const std::string& s);
 
 }  // namespace bearingcal
 

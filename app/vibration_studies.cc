@@ -14,6 +14,7 @@
 #include "app/config_loader.h"
 #include "model/bearing.h"
 #include "model/simulator.h"
+#include "reports/gnuplot.h"
 #include "signal/envelope.h"
 #include "signal/spectrum.h"
 

@@ -97,16 +97,6 @@ std::string NotFoundMessage(const ProcessResult& r) {
   return msg.str();
 }
 
-// gnuplot string literal in single quotes ('' stands for one quote).
-std::string GnuplotQuote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) {
-    out += c;
-    if (c == '\'') out += '\'';
-  }
-  return out + "'";
-}
-
 bool IsPrefixOf(const std::string& word, const char* full) {
   return !word.empty() && std::string(full).compare(0, word.size(), word) == 0;
 }
@@ -269,6 +259,15 @@ bool RenderGnuplot(const std::string& script, const std::string& output_path, st
   unlink(script_path.c_str());
   if (!ok) unlink(temp_output.c_str());
   return ok;
+}
+
+std::string GnuplotQuote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) {
+    out += c;
+    if (c == '\'') out += '\'';
+  }
+  return out + "'";
 }
 
 }  // namespace bearingcal

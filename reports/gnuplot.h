@@ -54,6 +54,9 @@ std::string GnuplotExecutable();
 // installed or does not work; *version is then left unchanged.
 bool GnuplotAvailable(std::string* version);
 
+// A gnuplot string literal in single quotes ('' stands for one quote inside).
+std::string GnuplotQuote(const std::string& s);
+
 // Renders `script` to an SVG at output_path (see the file comment for the terminal, what the
 // script may contain and the atomic write). The directory of output_path must exist. Returns
 // false with *error (if not null) saying why: the script sets terminal/output, gnuplot is missing,
