@@ -38,7 +38,18 @@ bool LoadCalibrationConfig(const std::string& path, CalibrationConfig* config, s
   if (!YamlMap::LoadFile(path, &top, error)) return false;
   ConfigErrors errors;
   std::string model_path;
-  if (top.GetPath("model", &model_path, &errors, true)) {
+  std::error_code ec;
+  YamlMap model_top;
+  std::string ignored;
+  if (!top.GetPath("model", &model_path, &errors, true)) {
+  } else if (std::filesystem::weakly_canonical(model_path, ec) ==
+                 std::filesystem::weakly_canonical(path, ec)) {
+    errors.Add(top.Where("model") + ": model: names this calibration config itself (an "
+               "include cycle); name a run config, e.g. model: ../runs/cwru_131_outer_007.yaml");
+  } else if (YamlMap::LoadFile(model_path, &model_top, &ignored) && model_top.Has("model")) {
+    errors.Add(top.Where("model") + ": model: '" + model_path + "' is a calibration config (it "
+               "has its own 'model:'), not a run config; includes are one level deep");
+  } else {
     std::string why;
     if (!LoadRunConfig(model_path, &config->model, &why)) {
       errors.Add(top.Where("model") + ": the model run config cannot be used:\n" + why);

@@ -40,8 +40,10 @@ bool ParentWritable(const std::string& path, std::string* error) {
   if (parent.empty()) parent = ".";
   std::error_code ec;
   if (!fs::is_directory(parent, ec)) {
-    *error = "cannot write '" + path + "': directory '" + parent.string() +
-             "' does not exist (create it first)";
+    *error = "cannot write '" + path + "': " +
+             (fs::exists(parent, ec) ? "'" + parent.string() + "' is a file, not a directory"
+                                     : "directory '" + parent.string() +
+                                           "' does not exist (create it first)");
     return false;
   }
   return true;

@@ -1,6 +1,7 @@
 #include "app/config_loader.h"
 
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <sstream>
 
@@ -83,10 +84,27 @@ bool OpenPart(YamlMap& top, const std::string& key, YamlMap* part, std::string* 
     return true;
   }
   if (!top.GetPath(key, &path, errors, true)) return false;
+  std::error_code ec;
+  if (std::filesystem::weakly_canonical(path, ec) ==
+      std::filesystem::weakly_canonical(top.file(), ec)) {
+    errors->Add(top.Where(key) + ": " + key + ": names this run config itself (an include "
+                "cycle); name a " + key + " file, e.g. " + key + ": ../" + key + "s/<name>.yaml");
+    return false;
+  }
   std::string why;
   if (!YamlMap::LoadFile(path, part, &why)) {
     errors->Add(top.Where(key) + ": " + key + " file cannot be used: " + why);
     return false;
+  }
+  // Includes are one level deep: a bearing or rig file includes nothing, so a chain of run
+  // configs (a cycle among them included) is refused here as the wrong kind of file.
+  for (const char* run_key : {"bearing", "rig", "operating", "model"}) {
+    if (part->Has(run_key)) {
+      errors->Add(top.Where(key) + ": " + key + " file '" + path + "' is a run or calibration " +
+                  "config (it has '" + run_key + ":'), not a " + key + " file; includes are " +
+                  "one level deep");
+      return false;
+    }
   }
   *part_path = path;
   return true;

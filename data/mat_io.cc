@@ -684,7 +684,8 @@ bool WriteViews(const std::string& path, const std::vector<VariableView>& variab
       ok = false;
     } else if (count != variables.size()) {
       problem = "the written file holds " + std::to_string(count) + " of " +
-                std::to_string(variables.size()) + " variables";
+                std::to_string(variables.size()) + " variables: the write was cut short (is " +
+                "the disk full, or a file-size limit set, ulimit -f?)";
       ok = false;
     }
   }

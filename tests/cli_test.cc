@@ -15,6 +15,8 @@
 #include <vector>
 
 #include "data/mat_io.h"
+#include "data/recording.h"
+#include "matio.h"
 #include "gtest/gtest.h"
 #include "nlohmann/json.hpp"
 
@@ -810,6 +812,156 @@ TEST_F(CliTest, CheckValidatesRunAndCalibrationConfigsWithoutRunning) {
   EXPECT_EQ(r.exit_code, 2) << r;
   EXPECT_TRUE(HasText(r.err, "run.yaml"));
   EXPECT_TRUE(NothingWrittenBut({"bad.yaml", "run.yaml"}));
+}
+
+// ---------------------------------------------------------------------------------------------
+// The bad-input matrix of docs/errors.md: the rows not covered by the readers' own tests.
+
+// Writes X130_DE_time (n samples) and X130RPM = 1797 with matio in `version`, compressed or not.
+bool WriteMatVersion(const std::string& path, mat_ft version, matio_compression compression,
+                     const std::vector<double>& samples) {
+  mat_t* mat = Mat_CreateVer(path.c_str(), nullptr, version);
+  if (mat == nullptr) return false;
+  size_t dims[2] = {samples.size(), 1};
+  std::vector<double> data = samples;
+  matvar_t* de = Mat_VarCreate("X130_DE_time", MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, data.data(), 0);
+  double rpm = 1797;
+  size_t one[2] = {1, 1};
+  matvar_t* r = Mat_VarCreate("X130RPM", MAT_C_DOUBLE, MAT_T_DOUBLE, 2, one, &rpm, 0);
+  const bool ok = de != nullptr && r != nullptr && Mat_VarWrite(mat, de, compression) == 0 &&
+                  Mat_VarWrite(mat, r, compression) == 0;
+  Mat_VarFree(de);
+  Mat_VarFree(r);
+  Mat_Close(mat);
+  return ok;
+}
+
+TEST_F(CliTest, MatVersionsCompressionAndAWrongVersion) {
+  std::vector<double> samples(20000);
+  for (size_t i = 0; i < samples.size(); ++i) samples[i] = std::sin(0.37 * i) * 1e-3 * (i % 97);
+  struct Case {
+    const char* name;
+    mat_ft version;
+    matio_compression compression;
+  };
+  for (const Case& c : {Case{"v5_zlib.mat", MAT_FT_MAT5, MAT_COMPRESSION_ZLIB},
+                        Case{"v73.mat", MAT_FT_MAT73, MAT_COMPRESSION_NONE},
+                        Case{"v4.mat", MAT_FT_MAT4, MAT_COMPRESSION_NONE}}) {
+    SCOPED_TRACE(c.name);
+    const std::string path = (work_ / c.name).string();
+    ASSERT_TRUE(WriteMatVersion(path, c.version, c.compression, samples));
+    Recording rec;
+    std::string error;
+    ASSERT_TRUE(ReadRecording(path, ReadOptions(), &rec, &error)) << error;
+    EXPECT_EQ(rec.samples, samples);  // bit for bit
+    EXPECT_EQ(rec.record, "130");
+    EXPECT_EQ(rec.fs_hz, 12000.0);    // from the catalogue
+    EXPECT_EQ(rec.rpm, 1797.0);
+  }
+  // A Level 5 header whose version field is not 0x0100: refused by name.
+  std::string bytes = ReadFile(CwruRecord("130")).substr(0, 4096);
+  bytes[124] = 0x00;
+  bytes[125] = 0x03;
+  Write("badversion.mat", bytes);
+  const RunResult r = Run("diagnose --record=badversion.mat --bearing=" +
+                          Quote(Config("bearings/skf6205.yaml")));
+  EXPECT_EQ(r.exit_code, 2) << r;
+  EXPECT_TRUE(HasText(r.err, "badversion.mat")) << r;
+  EXPECT_TRUE(HasText(r.err, "not a MATLAB MAT file")) << r;
+}
+
+TEST_F(CliTest, FaultFrequenciesBeyondNyquistAreRefused) {
+  // 130 at a claimed 150 Hz: BPFO·(1 + slip) and its sidebands pass Nyquist (75 Hz).
+  const RunResult r = Run("diagnose --record=" + Quote(CwruRecord("130")) +
+                          " --fs_hz=150 --bearing=" + Quote(Config("bearings/skf6205.yaml")));
+  EXPECT_EQ(r.exit_code, 2) << r;
+  EXPECT_TRUE(HasText(r.err, "too close to the Nyquist frequency 75 Hz of a 150 Hz record")) << r;
+  EXPECT_TRUE(HasText(r.err, "check --fs_hz and --rpm")) << r;
+}
+
+TEST_F(CliTest, ASpeedOfZeroIsRefused) {
+  std::string run = ReadFile(Config("runs/cwru_131_outer_007.yaml"));
+  run.replace(run.find("speed_rpm: 1772"), 15, "speed_rpm: 0");
+  const std::string dir = Config("runs");
+  for (const char* part : {"../bearings/", "../rigs/"}) {
+    const size_t at = run.find(part);
+    run.replace(at, 3, dir + "/../");
+  }
+  Write("zero.yaml", run);
+  RunResult r = Run("check --config=zero.yaml");
+  EXPECT_EQ(r.exit_code, 2) << r;
+  EXPECT_TRUE(HasText(r.err, "zero.yaml:7:14: key 'operating.speed_rpm' = 0 is unphysical")) << r;
+  r = Run("frequencies --bearing=" + Quote(Config("bearings/skf6205.yaml")) + " --rpm=0");
+  EXPECT_EQ(r.exit_code, 2) << r;
+  EXPECT_TRUE(HasText(r.err, "--rpm")) << r;
+}
+
+TEST_F(CliTest, IncludeCyclesAreRefused) {
+  Write("self.yaml", "bearing: self.yaml\nrig: " + Quote(Config("rigs/sawalhi_3k3.yaml")) +
+                         "\noperating: {speed_rpm: 1772, bearing_load_n: 500}\n"
+                         "defect: {location: outer_race, length_in: 0.007}\n");
+  RunResult r = Run("check --config=self.yaml");
+  EXPECT_EQ(r.exit_code, 2) << r;
+  EXPECT_TRUE(HasText(r.err, "self.yaml:1:1: bearing: names this run config itself (an include cycle)"))
+      << r;
+  // Two run configs naming each other as their rig.
+  Write("a.yaml", "bearing: " + Quote(Config("bearings/skf6205.yaml")) + "\nrig: b.yaml\n"
+                  "operating: {speed_rpm: 1772, bearing_load_n: 500}\n");
+  Write("b.yaml", "bearing: " + Quote(Config("bearings/skf6205.yaml")) + "\nrig: a.yaml\n"
+                  "operating: {speed_rpm: 1772, bearing_load_n: 500}\n");
+  r = Run("check --config=a.yaml");
+  EXPECT_EQ(r.exit_code, 2) << r;
+  EXPECT_TRUE(HasText(r.err, "is a run or calibration config (it has 'bearing:'), not a rig file; "
+                             "includes are one level deep")) << r;
+  // A calibration config naming itself, or another calibration config, as its model.
+  Write("cal.yaml", "model: cal.yaml\ncalibration:\n  parameters:\n"
+                    "    - {name: resonator_damping_ratio, initial: 0.05, lower: 0.01, upper: 0.3}\n");
+  r = Run("check --config=cal.yaml");
+  EXPECT_EQ(r.exit_code, 2) << r;
+  EXPECT_TRUE(HasText(r.err, "model: names this calibration config itself (an include cycle)")) << r;
+  Write("cal2.yaml", "model: cal.yaml\ncalibration:\n  parameters: []\n");
+  r = Run("check --config=cal2.yaml");
+  EXPECT_EQ(r.exit_code, 2) << r;
+  EXPECT_TRUE(HasText(r.err, "is a calibration config (it has its own 'model:'), not a run config"))
+      << r;
+}
+
+TEST_F(CliTest, OutputFolderThatCannotBeWritten) {
+  Write("afile", "x");
+  RunResult r = Run("simulate --config=" + Quote(Config("runs/cwru_131_outer_007.yaml")) +
+                    " --out=afile/x.csv");
+  EXPECT_EQ(r.exit_code, 4) << r;
+  EXPECT_TRUE(HasText(r.err, "cannot write 'afile/x.csv': 'afile' is a file, not a directory")) << r;
+  // /proc/self takes no new folders, not even from root.
+  r = Run("twin --config=" + Quote(Config("calibrations/twin_131.yaml")) + " --out_dir=/proc/self/out");
+  EXPECT_EQ(r.exit_code, 4) << r;
+  EXPECT_TRUE(HasText(r.err, "cannot create directory '/proc/self/out'")) << r;
+  r = Run("batch --manifest=" + Quote(Write("m.yaml", "items:\n  - {name: a, kind: twin, config: t.yaml}\n")) +
+          " --out_dir=afile/out");
+  EXPECT_EQ(r.exit_code, 4) << r;
+  EXPECT_TRUE(HasText(r.err, "afile")) << r;
+  EXPECT_TRUE(NothingWrittenBut({"afile", "m.yaml"}));
+}
+
+TEST_F(CliTest, ADiskThatFillsLeavesNoHalfWrittenFile) {
+  // A file-size limit of 64 KiB (ulimit -f, with SIGXFSZ ignored so that write() fails with
+  // EFBIG, as on a full disk with ENOSPC): 10 s of signal does not fit.
+  const std::string config = Quote(Config("runs/cwru_131_outer_007.yaml"));
+  for (const char* out : {"big.csv", "big.mat"}) {
+    SCOPED_TRACE(out);
+    const std::string command = "sh -c " + Quote(std::string("ulimit -f 64; trap '' XFSZ; exec ") +
+                                                 BEARINGCAL_EXE + " simulate --config=" + config +
+                                                 " --duration_s=10 --out=" + out);
+    const fs::path err = root_ / "stderr.txt";
+    const int status = std::system(("cd " + Quote(work_.string()) + " && " + command + " 2>" +
+                                    Quote(err.string()) + " >/dev/null").c_str());
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 4);
+    const std::string message = ReadFile(err);
+    EXPECT_TRUE(HasText(message, std::string("cannot write '") + out + "'")) << message;
+    EXPECT_TRUE(HasText(message, "File too large") || HasText(message, "ulimit -f")) << message;
+    EXPECT_TRUE(NothingWrittenBut({}));
+  }
 }
 
 }  // namespace
