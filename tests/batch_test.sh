@@ -187,6 +187,32 @@ set -e
 diff <(strip "$out/summary.csv") <(strip "$work/run2/summary.csv") || fail "--jobs=1 and --jobs=2 summaries differ"
 [[ "$(fitted "$out/twin1/report.json")" == "$(fitted "$work/run2/twin1/report.json")" ]] ||
   fail "--jobs=1 and --jobs=2 fitted numbers differ"
+# Every JSON output of every item, bit for bit, but for wall times and the output paths (which
+# name the out_dir): report.json, diagnosis.json, simulation.json.
+"$py" - "$out" "$work/run2" <<'PY' || fail "--jobs=1 and --jobs=2 outputs differ"
+import json, os, sys
+a, b = sys.argv[1], sys.argv[2]
+def clean(x):
+    if isinstance(x, dict):
+        return {k: clean(v) for k, v in x.items() if k not in ("wall_s", "output")}
+    if isinstance(x, list):
+        return [clean(v) for v in x]
+    return x
+n = 0
+for item in sorted(os.listdir(a)):
+    if item.startswith(".") or not os.path.isdir(os.path.join(a, item)):
+        continue
+    for f in sorted(os.listdir(os.path.join(a, item))):
+        if not f.endswith(".json") or f == "item.json":
+            continue
+        ja = clean(json.load(open(os.path.join(a, item, f))))
+        jb = clean(json.load(open(os.path.join(b, item, f))))
+        if json.dumps(ja, sort_keys=True) != json.dumps(jb, sort_keys=True):
+            sys.exit(f"{item}/{f} differs between --jobs=1 and --jobs=2")
+        n += 1
+assert n >= 4, n
+print(f"batch_test: {n} JSON outputs identical across --jobs")
+PY
 
 # 4. Two shards into one folder, each run by the Slurm array task script of docs/cluster.md as
 #    Slurm would run it, merged, equal the whole.

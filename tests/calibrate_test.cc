@@ -337,6 +337,43 @@ TEST_F(TwinFixture, DropoutAndClippedSegmentsAreLeftOut) {
   EXPECT_NE(error.find("a fit needs two clean segments"), std::string::npos) << error;
 }
 
+// Determinism: the same record, start and seed give the same result, bit for bit, run after run
+// and whatever the thread count (multi-starts and refines run in parallel, Ceres' Jacobian
+// evaluation too).
+TEST_F(TwinFixture, TheSameFitTwiceIsBitIdenticalWhateverTheThreads) {
+  SolveOptions so = OneRun();
+  so.starts = 3;
+  so.start_iterations = 2;
+  so.refine = 2;
+  so.max_iterations = 6;
+  std::vector<CalibrationResult> results;
+  for (int threads : {2, 2, 1}) {
+    so.num_threads = threads;
+    CalibrationResult r;
+    std::string error;
+    ASSERT_TRUE(Calibrate({record_}, ThirtyPercentOff(), features_, so, &r, &error)) << error;
+    results.push_back(std::move(r));
+  }
+  for (size_t k = 1; k < results.size(); ++k) {
+    SCOPED_TRACE(k);
+    const CalibrationResult& a = results[0];
+    const CalibrationResult& b = results[k];
+    EXPECT_EQ(a.cost_final, b.cost_final);
+    EXPECT_EQ(a.cost_initial, b.cost_initial);
+    EXPECT_EQ(a.iterations, b.iterations);
+    EXPECT_EQ(a.trace, b.trace);
+    ASSERT_EQ(a.parameters.size(), b.parameters.size());
+    for (size_t i = 0; i < a.parameters.size(); ++i) {
+      EXPECT_EQ(a.parameters[i].value, b.parameters[i].value);
+      EXPECT_EQ(a.parameters[i].std_error, b.parameters[i].std_error);
+    }
+    ASSERT_EQ(a.starts.size(), b.starts.size());
+    for (size_t i = 0; i < a.starts.size(); ++i) EXPECT_EQ(a.starts[i].cost, b.starts[i].cost);
+    EXPECT_EQ(a.records[0].calibrated_db, b.records[0].calibrated_db);
+    EXPECT_EQ(a.correlation, b.correlation);
+  }
+}
+
 TEST_F(TwinFixture, FitRecoversTheTruthFromThirtyPercentOff) {
   const std::vector<FreeParameter> start = ThirtyPercentOff();
   SolveOptions so = OneRun();
