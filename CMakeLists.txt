@@ -13,6 +13,8 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(BEARINGCAL_BUILD_TESTS "Build the unit tests" ON)
 option(BEARINGCAL_BUILD_BENCHMARKS "Build the Google Benchmark targets" ON)
+# libFuzzer targets (fuzz/); needs clang and the build-wide sanitizer flags of scripts/sanitize.sh.
+option(BEARINGCAL_FUZZ "Build the libFuzzer targets" OFF)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres REQUIRED)
@@ -48,6 +50,13 @@ endif()
 if(BEARINGCAL_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
+endif()
+
+if(BEARINGCAL_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "BEARINGCAL_FUZZ needs clang (CXX=clang++); scripts/sanitize.sh sets it up")
+  endif()
+  add_subdirectory(fuzz)
 endif()
 
 # An exported package so another CMake project can find_package(bearingcal) and link

@@ -96,6 +96,7 @@ bool LoadCalibrationConfig(const std::string& path, CalibrationConfig* config, s
     int seed = 1;
     if (cal.Get("seed", &seed, &errors, false)) s.seed = static_cast<unsigned>(seed);
     cal.Get("threads", &s.num_threads, &errors, false);
+    cal.GetInRange("max_record_s", &config->max_record_s, 1.0, 3600.0, false, "s", &errors, false);
     cal.Get("line_search_iterations", &s.line_search_iterations, &errors, false);
     cal.Get("bootstrap", &s.bootstrap, &errors, false);
     std::string scaling = "measured";
@@ -238,6 +239,7 @@ bool PrepareRecords(const CalibrationConfig& c, const std::vector<RecordSpec>& s
   for (const RecordSpec& spec : specs) {
     ReadOptions ro;
     ro.channel = spec.channel;
+    ro.max_duration_s = c.max_record_s;  // the start of a long record only: bounded memory
     Recording rec;
     if (!ReadRecording(spec.path, ro, &rec, error)) return false;
     ModelParameters<double> base = c.model.params;
@@ -247,6 +249,7 @@ bool PrepareRecords(const CalibrationConfig& c, const std::vector<RecordSpec>& s
       *error = c.path + ": " + *error;
       return false;
     }
+    r.features.record_total_s = static_cast<double>(rec.total_samples) / rec.fs_hz;
     out->push_back(std::move(r));
   }
   return true;
@@ -406,6 +409,7 @@ json CalibrationReportJson(const CalibrationConfig& config,
       rec["band_method"] = m.band.method;
       rec["segments"] = m.segments;
       rec["segments_total"] = m.segments_total;
+      rec["record_s"] = m.record_total_s;  // the whole record; segments come from its start
       json rejected = json::array();
       for (const MeasuredFeatures::RejectedSegment& s : m.rejected_segments) {
         rejected.push_back({{"segment", s.index}, {"start_s", s.start_s}, {"end_s", s.end_s},

@@ -75,6 +75,9 @@ struct CalibrationConfig {
   std::vector<ParameterSpec> parameters;
   // Slip jitter values to profile (a full fit at each; the best kept); empty: the model's.
   std::vector<double> slip_jitter_grid;
+  // At most this much of each record is read and analysed (its start), s: bounded memory for
+  // long records (calibration.max_record_s).
+  double max_record_s = 120.0;
   TwinSpec twin;
 };
 

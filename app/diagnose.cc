@@ -34,7 +34,17 @@ bool DiagnoseOptions::IsValid(std::string* error) const {
 
 bool DiagnoseRecording(const Recording& rec, const BearingGeometry& bearing,
                        const DiagnoseOptions& options, DiagnoseResult* out, std::string* error) {
+  return DiagnoseRecordingInBlocks(rec, 1, nullptr, bearing, options, out, error);
+}
+
+bool DiagnoseRecordingInBlocks(const Recording& rec, int blocks, const BlockReader& next_block,
+                               const BearingGeometry& bearing, const DiagnoseOptions& options,
+                               DiagnoseResult* out, std::string* error) {
   const auto start = std::chrono::steady_clock::now();
+  if (blocks < 1 || (blocks > 1 && !next_block)) {
+    if (error) *error = rec.source + ": internal: blocks = " + std::to_string(blocks) + " without a reader";
+    return false;
+  }
   if (!options.IsValid(error)) return false;
   if (!(rec.rpm > 0.0)) {
     if (error) {
@@ -54,7 +64,7 @@ bool DiagnoseRecording(const Recording& rec, const BearingGeometry& bearing,
   out->sha256 = rec.sha256;
   out->fs_hz = rec.fs_hz;
   out->rpm = rec.rpm;
-  out->duration_s = rec.duration_s();
+  out->duration_s = static_cast<double>(std::max(rec.total_samples, rec.samples.size())) / rec.fs_hz;
   out->rpm_source = rec.rpm_source;
   out->rate_source = rec.rate_source;
   out->unit = SignalUnitName(rec.unit);
@@ -105,6 +115,34 @@ bool DiagnoseRecording(const Recording& rec, const BearingGeometry& bearing,
     if (error) *error = rec.source + ": envelope spectrum: " + why;
     return false;
   }
+  // The other blocks: the same band and options, their SES averaged with block 0's.
+  for (int k = 1; k < blocks; ++k) {
+    if (!next_block(k, &x, &why)) {
+      if (error) *error = rec.source + ": block " + std::to_string(k) + ": " + why;
+      return false;
+    }
+    if (x.size() != rec.samples.size()) {
+      if (error) *error = rec.source + ": block " + std::to_string(k) + " has " +
+                          std::to_string(x.size()) + " samples, not " +
+                          std::to_string(rec.samples.size());
+      return false;
+    }
+    if (options.prewhiten) x = CepstrumPrewhiten(x);
+    EnvelopeSpectrum<double> block;
+    if (!ComputeEnvelopeSpectrum(x, rec.fs_hz, eo, &block, &why)) {
+      if (error) *error = rec.source + ": block " + std::to_string(k) + ": envelope spectrum: " + why;
+      return false;
+    }
+    for (size_t i = 0; i < out->ses.amplitude.size(); ++i) out->ses.amplitude[i] += block.amplitude[i];
+  }
+  if (blocks > 1) {
+    for (double& a : out->ses.amplitude) a /= blocks;
+  }
+  x.clear();
+  x.shrink_to_fit();
+  out->blocks = blocks;
+  out->analysed_samples = rec.samples.size() * static_cast<size_t>(blocks);
+  out->total_samples = std::max(rec.total_samples, out->analysed_samples);
   FaultFrequencySet set;
   set.bpfo_hz = f.bpfo_hz;
   set.bpfi_hz = f.bpfi_hz;
@@ -166,6 +204,8 @@ nlohmann::json DiagnosisJson(const DiagnoseResult& r) {
               {"rpm_source", r.rpm_source},
               {"unit", r.unit},
               {"duration_s", r.duration_s},
+              {"blocks", r.blocks},
+              {"analysed_s", static_cast<double>(r.analysed_samples) / r.fs_hz},
               {"band_hz", {r.band.lo_hz, r.band.hi_hz}},
               {"band_method", r.band.method},
               {"band_score", r.band.score},
@@ -194,6 +234,12 @@ std::string DiagnosisTable(const DiagnoseResult& r) {
   os << "band " << std::setprecision(0) << r.band.lo_hz << "-" << r.band.hi_hz << " Hz ("
      << r.band.method << "), SES resolution " << std::setprecision(3) << r.ses.resolution_hz
      << " Hz\n";
+  if (r.blocks > 1) {
+    os << "long record: the SES is the mean of " << r.blocks << " blocks of "
+       << std::setprecision(1) << static_cast<double>(r.analysed_samples) / r.blocks / r.fs_hz
+       << " s (" << static_cast<double>(r.analysed_samples) / r.fs_hz << " s of "
+       << r.duration_s << " s), the band chosen on the first\n";
+  }
   os << "fault frequencies: BPFO " << std::setprecision(2) << r.frequencies.bpfo_hz << ", BPFI "
      << r.frequencies.bpfi_hz << ", 2xBSF " << 2.0 * r.frequencies.bsf_hz << ", FTF "
      << r.frequencies.ftf_hz << ", shaft " << r.rpm / 60.0 << " Hz\n\n";

@@ -17,7 +17,9 @@
 #ifndef BEARINGCAL_APP_DIAGNOSE_H_
 #define BEARINGCAL_APP_DIAGNOSE_H_
 
+#include <functional>
 #include <string>
+#include <vector>
 
 #include "data/recording.h"
 #include "model/bearing.h"
@@ -35,6 +37,11 @@ struct DiagnoseOptions {
   // Highest fault-family order analysed and shown; the SES is kept up to a little beyond it.
   int harmonics = 5;
   AnalysisOptions analysis;
+  // Records longer than this many samples are analysed in blocks of it (LoadAndDiagnose reads
+  // them block by block, so memory stays bounded): the band is chosen on the first block and the
+  // SES is the mean of the blocks' SES (resolution fs/block_samples; a last partial block is left
+  // out). 2^22 samples: 87 s at 48 kHz, 350 s at 12 kHz; every shared CWRU record is one block.
+  size_t block_samples = size_t{1} << 22;
   bool IsValid(std::string* error) const;
 };
 
@@ -47,13 +54,25 @@ struct DiagnoseResult {
   BandSelection band;
   EnvelopeSpectrum<double> ses;
   FaultDiagnosis diagnosis;
+  int blocks = 1;                 // SES blocks averaged (DiagnoseOptions::block_samples)
+  size_t analysed_samples = 0;    // blocks × block length (the whole record when one block)
+  size_t total_samples = 0;       // the channel's length in the file
   double wall_s = 0.0;
 };
+
+// Supplies block k (k = 1 … blocks − 1; block 0 is the recording itself) of a long record, in
+// the recording's unit; false with a message if it cannot be read.
+using BlockReader = std::function<bool(int k, std::vector<double>* samples, std::string* error)>;
 
 // Fails with a message if the speed is unknown (rpm <= 0), the fault frequencies exceed what the
 // record's rate can show, or a stage fails.
 bool DiagnoseRecording(const Recording& recording, const BearingGeometry& bearing,
                        const DiagnoseOptions& options, DiagnoseResult* result, std::string* error);
+// The same for a record of `blocks` blocks of recording.samples.size() samples each: `recording`
+// is block 0, next_block supplies the others; the SES is their mean.
+bool DiagnoseRecordingInBlocks(const Recording& recording, int blocks, const BlockReader& next_block,
+                               const BearingGeometry& bearing, const DiagnoseOptions& options,
+                               DiagnoseResult* result, std::string* error);
 
 // The JSON report: record, fs_hz, rpm, band_hz, band_method, fault, confidence,
 // fault_frequencies_hz, peaks, sidebands, evidence, explanation and provenance.

@@ -103,6 +103,8 @@ struct MeasuredFeatures {
   };
   int segments_total = 0;
   std::vector<RejectedSegment> rejected_segments;
+  // The duration of the whole record in its file, s, when only its start was read (0: unknown).
+  double record_total_s = 0;
 };
 
 // Analyses a measured record (samples converted to m/s²). `fault_hz` is the family's nominal

@@ -10,7 +10,8 @@ add_library(bearingcal_data
 add_library(bearingcal::data ALIAS bearingcal_data)
 target_include_directories(bearingcal_data PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:include/bearingcal>)
-target_link_libraries(bearingcal_data PUBLIC yaml-cpp PkgConfig::MATIO)
+find_package(ZLIB REQUIRED)
+target_link_libraries(bearingcal_data PUBLIC yaml-cpp PkgConfig::MATIO PRIVATE ZLIB::ZLIB)
 # The shipped CWRU catalogue (record → rate, bearing, fault, size, load, position).
 target_compile_definitions(bearingcal_data PRIVATE
   BEARINGCAL_CATALOG_PATH="${PROJECT_SOURCE_DIR}/data/cwru_catalog.tsv")

@@ -4,6 +4,7 @@
 #include <matio.h>
 #include <sys/stat.h>
 #include <unistd.h>
+#include <zlib.h>
 
 #include <algorithm>
 #include <cctype>
@@ -16,6 +17,7 @@
 #include <memory>
 #include <mutex>
 #include <set>
+#include <vector>
 
 namespace bearingcal {
 namespace {
@@ -173,6 +175,97 @@ std::string Mat5ElementName(const unsigned char* data, size_t size, bool big_end
   return name;
 }
 
+// Checks the start of a miMATRIX element's data — its array-flags, dimensions and name
+// subelements — against the element's size, so that matio never allocates from a damaged length
+// (a dimensions tag claiming 4 GiB in a 4 KiB file, or dimensions whose product no data could
+// fill). `data` holds the first `available` bytes of the element's `element_bytes`.
+bool CheckMat5Matrix(const unsigned char* data, size_t available, uint64_t element_bytes,
+                     bool big_endian, std::string* problem) {
+  if (element_bytes == 0) return true;  // an empty element (MATLAB writes them for [] in cells)
+  if (available < 16 || element_bytes < 16) {
+    *problem = "it is too short for its array flags";
+    return false;
+  }
+  if (DecodeU32(data, big_endian) != 6 || DecodeU32(data + 4, big_endian) != 8) {
+    *problem = "its array flags are damaged (not an 8-byte miUINT32 subelement)";
+    return false;
+  }
+  const uint32_t class_id = DecodeU32(data + 8, big_endian) & 0xFF;
+  if (available < 24 || element_bytes < 24) {
+    *problem = "it is too short for its dimensions";
+    return false;
+  }
+  const uint32_t tag = DecodeU32(data + 16, big_endian);
+  const bool small = (tag >> 16) != 0;
+  const uint32_t type = small ? (tag & 0xFFFF) : tag;
+  const uint64_t dims_bytes = small ? (tag >> 16) : DecodeU32(data + 20, big_endian);
+  const uint64_t dims_start = small ? 20 : 24;
+  if (type != 5 || dims_bytes < 8 || dims_bytes % 4 != 0 ||
+      dims_start + dims_bytes > element_bytes) {
+    *problem = "its dimensions subelement is damaged (" + std::to_string(dims_bytes) +
+               " bytes of type " + std::to_string(type) + " in a " +
+               std::to_string(element_bytes) + "-byte variable)";
+    return false;
+  }
+  if (dims_start + dims_bytes > available) {
+    *problem = "it has more than " + std::to_string((available - dims_start) / 4) + " dimensions";
+    return false;
+  }
+  uint64_t elements = 1;
+  for (uint64_t k = 0; k < dims_bytes / 4; ++k) {
+    const uint32_t d = DecodeU32(data + dims_start + 4 * k, big_endian);
+    if (d > static_cast<uint32_t>(std::numeric_limits<int32_t>::max())) {
+      *problem = "it has a negative dimension";
+      return false;
+    }
+    elements = d == 0 ? 0 : (elements > (uint64_t{1} << 40) / d ? (uint64_t{1} << 40) : elements * d);
+  }
+  // The name: small format (≤ 4 bytes in the tag) or miINT8 with its length inside the element.
+  const uint64_t name_tag = dims_start + (dims_bytes + 7) / 8 * 8;
+  if (name_tag + 8 > element_bytes) {
+    *problem = "it is too short for its name";
+    return false;
+  }
+  if (name_tag + 8 <= available) {
+    const uint32_t ntag = DecodeU32(data + name_tag, big_endian);
+    const bool nsmall = (ntag >> 16) != 0;
+    const uint64_t nbytes = nsmall ? (ntag >> 16) : DecodeU32(data + name_tag + 4, big_endian);
+    const uint32_t ntype = nsmall ? (ntag & 0xFFFF) : ntag;
+    if ((ntype != 1 && ntype != 2) || (nsmall && nbytes > 4) ||
+        (!nsmall && name_tag + 8 + nbytes > element_bytes)) {
+      *problem = "its name subelement is damaged (" + std::to_string(nbytes) + " bytes of type " +
+                 std::to_string(ntype) + " in a " + std::to_string(element_bytes) +
+                 "-byte variable)";
+      return false;
+    }
+  }
+  // Numeric and char arrays store at least one byte per element (sparse arrays store less and
+  // are not read as data; cells and structs hold further elements).
+  const bool dense = class_id == 4 || (class_id >= 6 && class_id <= 15);
+  if (dense && elements > element_bytes) {
+    *problem = "its dimensions claim " + std::to_string(elements) +
+               " elements, more than its " + std::to_string(element_bytes) + " bytes can hold";
+    return false;
+  }
+  return true;
+}
+
+// Inflates the first bytes of a miCOMPRESSED element's data into `out` (at most out_size bytes).
+// Returns the number of bytes obtained (0 if the stream is damaged from the start).
+size_t InflateStart(const unsigned char* in, size_t in_size, unsigned char* out, size_t out_size) {
+  z_stream z;
+  std::memset(&z, 0, sizeof z);
+  if (inflateInit(&z) != Z_OK) return 0;
+  z.next_in = const_cast<unsigned char*>(in);
+  z.avail_in = static_cast<uInt>(in_size);
+  z.next_out = out;
+  z.avail_out = static_cast<uInt>(out_size);
+  const int rc = inflate(&z, Z_SYNC_FLUSH);
+  const size_t got = out_size - z.avail_out;
+  inflateEnd(&z);
+  return rc == Z_OK || rc == Z_STREAM_END || rc == Z_BUF_ERROR ? got : 0;
+}
+
 std::string Ordinal(size_t n) {
   const size_t mod100 = n % 100;
   const char* suffix = "th";
@@ -254,6 +347,47 @@ bool ScanMat5Elements(const std::string& path, size_t* num_elements, std::string
                  ", stored from byte " + std::to_string(pos) + ", needs " +
                  std::to_string(end - size) + " more bytes (an interrupted download or copy?)";
       return false;
+    }
+    // The element's own header, before matio reads it.
+    std::string why;
+    if (type == kMiMatrix) {
+      unsigned char start[256];
+      const size_t available = static_cast<size_t>(std::min<uint64_t>(sizeof start, nbytes));
+      if (available > 0 && !ReadAt(file.get(), pos + 8, available, start)) {
+        *problem = "read error at byte " + std::to_string(pos + 8) + ": " + ErrnoText(errno);
+        return false;
+      }
+      if (!CheckMat5Matrix(start, available, nbytes, big_endian, &why)) {
+        const std::string name = Mat5ElementName(start, available, big_endian);
+        *problem = "the file is damaged: the " + Ordinal(count + 1) + " variable" +
+                   (name.empty() ? "" : " (" + Quoted(name) + ")") + ", stored from byte " +
+                   std::to_string(pos) + ": " + why;
+        return false;
+      }
+    } else {
+      // Compressed: inflate its start and check the miMATRIX inside. zlib expands at most
+      // ~1032:1, so a claimed size beyond that is damage, not data.
+      std::vector<unsigned char> in(static_cast<size_t>(std::min<uint64_t>(nbytes, 65536)));
+      unsigned char inner[264];
+      if (!in.empty() && !ReadAt(file.get(), pos + 8, in.size(), in.data())) {
+        *problem = "read error at byte " + std::to_string(pos + 8) + ": " + ErrnoText(errno);
+        return false;
+      }
+      const size_t got = InflateStart(in.data(), in.size(), inner, sizeof inner);
+      const uint64_t inner_bytes = got >= 8 ? DecodeU32(inner + 4, big_endian) : 0;
+      if (got < 8 || DecodeU32(inner, big_endian) != kMiMatrix) {
+        why = "its compressed data do not inflate to a variable";
+      } else if (inner_bytes > 1100 * uint64_t{nbytes} + 1024) {
+        why = "it claims " + std::to_string(inner_bytes) + " bytes, more than its " +
+              std::to_string(nbytes) + " compressed bytes can hold";
+      } else {
+        CheckMat5Matrix(inner + 8, got - 8, inner_bytes, big_endian, &why);
+      }
+      if (!why.empty()) {
+        *problem = "the file is damaged: the " + Ordinal(count + 1) +
+                   " variable (compressed), stored from byte " + std::to_string(pos) + ": " + why;
+        return false;
+      }
     }
     ++count;
     pos = end;
@@ -548,6 +682,12 @@ bool ListMatVariables(const std::string& path, std::vector<MatVariableInfo>* var
 
 bool ReadMatVector(const std::string& path, const std::string& variable,
                    std::vector<double>* values, std::string* error) {
+  return ReadMatVectorRange(path, variable, 0, 0, values, nullptr, error);
+}
+
+bool ReadMatVectorRange(const std::string& path, const std::string& variable, size_t first,
+                        size_t count_wanted, std::vector<double>* values, size_t* total,
+                        std::string* error) {
   const std::string context =
       "cannot read variable " + Quoted(variable) + " from " + Quoted(path) + ": ";
   if (values == nullptr) return Fail(error, context + "no output vector given");
@@ -595,6 +735,33 @@ bool ReadMatVector(const std::string& path, const std::string& variable,
     return Fail(error, context + "its dimensions " + DimsText(meta.dims) + " overflow");
   }
   if (count == 0) return Fail(error, context + "it is empty (" + shape + ")");
+  if (first >= count) {
+    return Fail(error, context + "it has " + std::to_string(count) + " elements; sample " +
+                           std::to_string(first) + " is beyond its end");
+  }
+  const size_t wanted = count_wanted == 0 ? count - first : std::min(count_wanted, count - first);
+  if (total != nullptr) *total = count;
+  // A part of a double vector: read just that part, so that a long record can be read block by
+  // block in bounded memory.
+  const bool is_vector = meta.dims.size() == 2 && (meta.dims[0] == 1 || meta.dims[1] == 1);
+  if ((first > 0 || wanted < count) && is_vector && info->class_type == MAT_C_DOUBLE) {
+    std::vector<double> part(wanted);
+    if (first + wanted > static_cast<size_t>(std::numeric_limits<int>::max())) {
+      return Fail(error, context + "the part asked for is beyond 2^31 elements");
+    }
+    // Linear indexing reads the part in one go (Mat_VarReadData's hyperslab path is ~100× slower
+    // for a long column: 5.5 s against 0.06 s for 2^22 doubles).
+    session.Clear();
+    if (Mat_VarReadDataLinear(mat.get(), info.get(), part.data(), static_cast<int>(first), 1,
+                              static_cast<int>(wanted)) != 0 ||
+        session.HasErrors()) {
+      return Fail(error, context + "elements " + std::to_string(first) + "…" +
+                             std::to_string(first + wanted) + " cannot be read" +
+                             session.Detail());
+    }
+    *values = std::move(part);
+    return true;
+  }
   info.reset();
 
   session.Clear();
@@ -616,6 +783,10 @@ bool ReadMatVector(const std::string& path, const std::string& variable,
   std::vector<double> converted;
   if (!ConvertData(*var, count, &converted)) {
     return Fail(error, context + "unsupported class " + meta.class_name);
+  }
+  if (first > 0 || wanted < count) {
+    converted = std::vector<double>(converted.begin() + static_cast<long>(first),
+                                    converted.begin() + static_cast<long>(first + wanted));
   }
   *values = std::move(converted);
   return true;
@@ -680,7 +851,8 @@ bool WriteViews(const std::string& path, const std::vector<VariableView>& variab
     // Check what landed on disk: every variable complete, none missing.
     size_t count = 0;
     if (!ScanMat5Elements(temp_path, &count, &problem)) {
-      problem = "the written file does not check out: " + problem;
+      problem = "the written file does not check out: " + problem +
+                " (was the write cut short? is the disk full, or a file-size limit set, ulimit -f?)";
       ok = false;
     } else if (count != variables.size()) {
       problem = "the written file holds " + std::to_string(count) + " of " +

@@ -75,6 +75,15 @@ bool ListMatVariables(const std::string& path, std::vector<MatVariableInfo>* var
 bool ReadMatVector(const std::string& path, const std::string& variable,
                    std::vector<double>* values, std::string* error);
 
+// As ReadMatVector, elements first … first + count − 1 only (count = 0: to the end; a count
+// beyond the end is cut to it); *total (if not null) gets the variable's element count. A real
+// double vector is read as that part alone (Mat_VarReadDataLinear), without loading the rest, so a long
+// record can be read block by block in bounded memory; other classes are read whole and cut.
+// first beyond the end is an error naming both.
+bool ReadMatVectorRange(const std::string& path, const std::string& variable, size_t first,
+                        size_t count, std::vector<double>* values, size_t* total,
+                        std::string* error);
+
 // As ReadMatVector, for a variable that must hold exactly one element (e.g. X130RPM).
 bool ReadMatScalar(const std::string& path, const std::string& variable, double* value,
                    std::string* error);

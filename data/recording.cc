@@ -307,16 +307,7 @@ bool ReadMatRecording(const std::string& path, const ReadOptions& options, Recor
   const std::string variable = it->second;
 
   Recording rec;
-  if (!ReadMatVector(path, variable, &rec.samples, error)) return false;
-  if (rec.samples.empty()) {
-    return Fail(error, context + "variable " + Quoted(variable) + " is empty");
-  }
   std::string problem;
-  size_t first_bad = 0;
-  if (!options.allow_non_finite && !CheckFinite(rec.samples, &problem, &first_bad)) {
-    return Fail(error, context + "variable " + Quoted(variable) + " " + problem);
-  }
-
   Sidecar sidecar;
   if (!ReadSidecar(path, /*is_csv=*/false, &sidecar, error)) return false;
 
@@ -388,13 +379,32 @@ bool ReadMatRecording(const std::string& path, const ReadOptions& options, Recor
     }
   }
 
+  // The samples (the part asked for), now that the rate is known.
+  size_t count = options.max_samples;
+  if (options.max_duration_s > 0) {
+    const size_t by_time = static_cast<size_t>(std::floor(options.max_duration_s * rec.fs_hz));
+    count = count == 0 ? std::max<size_t>(1, by_time) : std::min(count, std::max<size_t>(1, by_time));
+  }
+  if (!ReadMatVectorRange(path, variable, options.first_sample, count, &rec.samples,
+                          &rec.total_samples, error)) {
+    return false;
+  }
+  rec.first_sample = options.first_sample;
+  if (rec.samples.empty()) {
+    return Fail(error, context + "variable " + Quoted(variable) + " is empty");
+  }
+  size_t first_bad = 0;
+  if (!options.allow_non_finite && !CheckFinite(rec.samples, &problem, &first_bad)) {
+    return Fail(error, context + "variable " + Quoted(variable) + " " + problem);
+  }
+
   rec.unit = sidecar.has_unit ? sidecar.unit : SignalUnit::kG;
   rec.unit_source = sidecar.has_unit ? "sidecar" : "file";
   rec.channel = channel;
   rec.record = record;
   rec.variable = variable;
   rec.source = path;
-  if (!Sha256File(path, &rec.sha256, error)) return false;
+  if (options.hash && !Sha256File(path, &rec.sha256, error)) return false;
   *out = std::move(rec);
   return true;
 }
@@ -594,7 +604,25 @@ bool ReadCsvRecording(const std::string& path, const ReadOptions& options, Recor
   rec.channel = sidecar.channel.empty() ? rec.variable : sidecar.channel;
   rec.record = fs::path(path).stem().string();
   rec.source = path;
-  if (!Sha256File(path, &rec.sha256, error)) return false;
+  // The part asked for (the whole file was read: CSV records are not where memory matters).
+  rec.total_samples = rec.samples.size();
+  if (options.first_sample >= rec.total_samples) {
+    return Fail(error, context + "it has " + std::to_string(rec.total_samples) + " samples; sample " +
+                           std::to_string(options.first_sample) + " is beyond its end");
+  }
+  size_t count = rec.total_samples - options.first_sample;
+  if (options.max_samples > 0) count = std::min(count, options.max_samples);
+  if (options.max_duration_s > 0) {
+    count = std::min(count, std::max<size_t>(1, static_cast<size_t>(
+                                                    std::floor(options.max_duration_s * rec.fs_hz))));
+  }
+  if (options.first_sample > 0 || count < rec.total_samples) {
+    rec.samples = std::vector<double>(
+        rec.samples.begin() + static_cast<long>(options.first_sample),
+        rec.samples.begin() + static_cast<long>(options.first_sample + count));
+  }
+  rec.first_sample = options.first_sample;
+  if (options.hash && !Sha256File(path, &rec.sha256, error)) return false;
   *out = std::move(rec);
   return true;
 }

@@ -100,6 +100,10 @@ struct Recording {
   // (CWRU layout, always g) | "header" | "sidecar" | "assumed".
   std::string rate_source, rpm_source, unit_source;
 
+  // The channel's length in the file, and where `samples` start in it (ReadOptions' part).
+  size_t total_samples = 0;
+  size_t first_sample = 0;
+
   // samples.size() / fs_hz; 0 if fs_hz is not positive.
   double duration_s() const;
   // The samples in m/s² (multiplied by 9.80665 if they are in g).
@@ -155,6 +159,14 @@ struct ReadOptions {
   std::string record;
   std::string catalog_path;  // empty: DefaultCwruCatalogPath(); read only when it gives the rate
   bool allow_non_finite = false;  // keep NaN / infinite samples instead of failing
+  // A part of the record: samples first_sample … on, at most max_samples of them and at most
+  // max_duration_s seconds (0: no limit). A .mat double channel is then read as that part only
+  // (bounded memory for long records); a CSV is read whole and cut. first_sample beyond the end
+  // is an error.
+  size_t first_sample = 0;
+  size_t max_samples = 0;
+  double max_duration_s = 0;
+  bool hash = true;  // compute Recording::sha256 (of the whole file)
 };
 
 // Reads `path` by its extension: ".mat" (CWRU layout, including simulate's) or ".csv" (case-

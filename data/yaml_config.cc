@@ -489,8 +489,106 @@ bool YamlMap::LoadString(const std::string& text, const std::string& pretend_pat
   return LoadText(text, pretend_path, out, error);
 }
 
+namespace {
+
+// What yaml-cpp is not given: a config is text. Bytes that YAML does not allow (C0 controls but
+// tab, line feed and carriage return; DEL), text that is not UTF-8, and flow collections nested
+// deeper than kMaxFlowDepth (yaml-cpp recurses per level; fuzzing found control bytes that made
+// it loop). Returns false with "FILE:LINE:COL: ..." in *error.
+constexpr int kMaxFlowDepth = 64;
+
+bool CheckYamlText(const std::string& text, const std::string& path, std::string* error) {
+  int line = 1, column = 1, depth = 0;
+  char quote = 0;
+  bool comment = false;
+  const auto fail = [&](const std::string& what) {
+    *error = path + ":" + std::to_string(line) + ":" + std::to_string(column) + ": " + what;
+    return false;
+  };
+  for (size_t i = 0; i < text.size();) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    size_t length = 1;
+    if (c >= 0x80) {
+      // A UTF-8 sequence: its lead byte gives the length, continuation bytes are 10xxxxxx.
+      length = c >= 0xF0 && c <= 0xF4 ? 4 : c >= 0xE0 ? 3 : c >= 0xC2 && c <= 0xDF ? 2 : 0;
+      bool ok = length > 0 && i + length <= text.size();
+      for (size_t k = 1; ok && k < length; ++k) {
+        ok = (static_cast<unsigned char>(text[i + k]) & 0xC0) == 0x80;
+      }
+      if (!ok) {
+        char hex[8];
+        std::snprintf(hex, sizeof hex, "0x%02X", c);
+        return fail(std::string("byte ") + hex + " is not UTF-8 text; a config file must be "
+                    "UTF-8 (is this a binary file?)");
+      }
+    } else if ((c < 0x20 && c != '\t' && c != '\n' && c != '\r') || c == 0x7F) {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "0x%02X", c);
+      return fail(std::string("control character ") + hex + " is not allowed in a YAML "
+                  "config (is this a binary file?)");
+    } else if (c == '\n') {
+      comment = false;
+      if (quote == '\'') quote = 0;  // a plain single-quoted scalar does not span lines here
+    } else if (!comment) {
+      if (quote != 0) {
+        if (c == static_cast<unsigned char>(quote)) quote = 0;
+      } else if (c == '"' || c == '\'') {
+        quote = static_cast<char>(c);
+      } else if (c == '#') {
+        comment = true;
+      } else if (c == '[' || c == '{') {
+        if (++depth > kMaxFlowDepth) {
+          return fail("collections are nested more than " + std::to_string(kMaxFlowDepth) +
+                      " deep");
+        }
+      } else if ((c == ']' || c == '}') && depth > 0) {
+        --depth;
+      }
+    }
+    if (c == '\n') {
+      ++line;
+      column = 1;
+    } else {
+      ++column;
+    }
+    i += length;
+  }
+  // yaml-cpp 0.7 never returns when a document's first token is ',' (found by fuzzing: a file
+  // holding just "," hangs it). Refused here.
+  bool at_start = true;
+  line = 0;
+  for (size_t begin = 0; begin <= text.size();) {
+    size_t end = text.find('\n', begin);
+    if (end == std::string::npos) end = text.size();
+    ++line;
+    std::string rest = text.substr(begin, end - begin);
+    size_t offset = 0;
+    const bool marker = (rest.rfind("---", 0) == 0 || rest.rfind("...", 0) == 0) &&
+                        (rest.size() == 3 || rest[3] == ' ' || rest[3] == '\t' || rest[3] == '\r');
+    if (marker) {
+      at_start = true;
+      offset = 3;
+    }
+    if (at_start && !(offset == 0 && !rest.empty() && rest[0] == '%')) {
+      const size_t first = rest.find_first_not_of(" \t\r", offset);
+      if (first != std::string::npos && rest[first] != '#') {
+        if (rest[first] == ',') {
+          column = static_cast<int>(first) + 1;
+          return fail("a YAML document cannot begin with ','");
+        }
+        at_start = false;
+      }
+    }
+    begin = end + 1;
+  }
+  return true;
+}
+
+}  // namespace
+
 bool YamlMap::LoadText(const std::string& text, const std::string& path, YamlMap* out,
                        std::string* error) {
+  if (!CheckYamlText(text, path, error)) return false;
   try {
     std::vector<YAML::Node> docs;
     try {

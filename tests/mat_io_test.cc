@@ -13,6 +13,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <limits>
 #include <random>
 #include <sstream>
@@ -259,6 +260,40 @@ TEST_F(MatIoTest, TruncatedThenZeroExtendedFileIsRejected) {
   EXPECT_FALSE(ReadMatVector(path, "X130_DE_time", &values, &error));
   std::printf("%s\n", error.c_str());
   EXPECT_NE(error.find(path), std::string::npos) << error;
+}
+
+// Found by fuzzing (tests/fuzz_regressions/fuzz_mat): a dimensions tag claiming 4 GiB inside a
+// small variable made matio allocate 8 GiB. The structure check refuses it first, as it refuses
+// dimensions whose product no data could fill and a compressed variable that claims more than
+// its compressed bytes can inflate to.
+TEST_F(MatIoTest, DamagedLengthsInsideAVariableAreRefusedBeforeMatioAllocates) {
+  std::vector<double> samples(512, 0.25);
+  std::string error;
+  ASSERT_TRUE(WriteCwruStyleMat(Path("ok.mat"), "130", samples, 1797.0, &error)) << error;
+  const auto patched = [&](const std::string& name, size_t offset, uint32_t value) {
+    std::string bytes;
+    {
+      std::ifstream in(Path("ok.mat"), std::ios::binary);
+      bytes.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    for (int k = 0; k < 4; ++k) bytes[offset + k] = static_cast<char>((value >> (8 * k)) & 0xFF);
+    std::ofstream(Path(name), std::ios::binary) << bytes;
+    return Path(name);
+  };
+  // Layout (little endian): tag at 128 (miMATRIX, n); flags tag 136, flags 144; dims tag 152
+  // (miINT32 at 152, its byte count at 156), dims 160 and 164.
+  std::vector<MatVariableInfo> vars;
+  EXPECT_FALSE(ListMatVariables(patched("dimsbytes.mat", 156, 0xFFFFFD08u), &vars, &error));
+  EXPECT_NE(error.find("its dimensions subelement is damaged (4294966536 bytes of type 5"),
+            std::string::npos)
+      << error;
+  EXPECT_FALSE(ListMatVariables(patched("dims.mat", 160, 0x7FFFFFFFu), &vars, &error));
+  EXPECT_NE(error.find("its dimensions claim 2147483647 elements, more than its"), std::string::npos)
+      << error;
+  EXPECT_FALSE(ListMatVariables(patched("flags.mat", 136, 9u), &vars, &error));
+  EXPECT_NE(error.find("its array flags are damaged"), std::string::npos) << error;
+  ASSERT_TRUE(ListMatVariables(Path("ok.mat"), &vars, &error)) << error;
+  EXPECT_EQ(vars.size(), 2u);
 }
 
 TEST_F(MatIoTest, TextFileIsNotAMatFile) {

@@ -149,6 +149,33 @@ TEST_F(YamlConfigTest, PlainTextIsRejected) {
                       "value' lines, got the single value 'this is not a config'"));
 }
 
+// Found by fuzzing (tests/fuzz_regressions/fuzz_csv): control bytes in a sidecar made yaml-cpp
+// loop. Text that is not YAML text is refused before yaml-cpp sees it, with the line and column.
+TEST_F(YamlConfigTest, ControlCharactersNonUtf8AndDeepNestingAreRefused) {
+  YamlMap m;
+  std::string error;
+  EXPECT_FALSE(YamlMap::LoadString(std::string(",0\x99\xf5_324\xbd\x02\x1c" "0\xcf\xd3" "2"),
+                                   "side.yaml", &m, &error));
+  EXPECT_NE(error.find("side.yaml:1:3: byte 0x99 is not UTF-8 text"), std::string::npos) << error;
+  EXPECT_FALSE(YamlMap::LoadString("a: 1\nb: x\x02y\n", "c.yaml", &m, &error));
+  EXPECT_NE(error.find("c.yaml:2:5: control character 0x02 is not allowed"), std::string::npos)
+      << error;
+  EXPECT_FALSE(YamlMap::LoadString("a: " + std::string(100, '[') + std::string(100, ']') + "\n",
+                                   "d.yaml", &m, &error));
+  EXPECT_NE(error.find("d.yaml:1:68: collections are nested more than 64 deep"), std::string::npos)
+      << error;
+  // yaml-cpp 0.7 hangs on a document that begins with ',' (tests/fuzz_regressions/fuzz_yaml).
+  for (const char* text : {",", "  , x", "# c\n\n,", "a: 1\n---\n,", "--- ,"}) {
+    EXPECT_FALSE(YamlMap::LoadString(text, "f.yaml", &m, &error)) << text;
+    EXPECT_NE(error.find("a YAML document cannot begin with ','"), std::string::npos) << error;
+  }
+  EXPECT_NE(error.find("f.yaml:1:5:"), std::string::npos) << error;
+  // UTF-8, tabs inside values, brackets in quotes and comments are text.
+  ASSERT_TRUE(YamlMap::LoadString("name: \"Kugellager \xc3\xa4 [[[\"  # {{{ \nb: [1, [2]]\r\n",
+                                  "e.yaml", &m, &error))
+      << error;
+}
+
 TEST_F(YamlConfigTest, EmptyFileIsRejected) {
   const std::string path = Write("empty.yaml", "");
   YamlMap map;
