@@ -396,6 +396,63 @@ bool ScanMat5Elements(const std::string& path, size_t* num_elements, std::string
   return true;
 }
 
+// A file that is neither Level 5 ('IM'/'MI' at bytes 126–127) nor v7.3 (HDF5, its signature at
+// byte 512) is taken by matio for a Level 4 file, whose variables carry no magic: matio then
+// trusts their sizes (fuzzing found a 6.7 KiB file it took 3.7 s to refuse, and longer under
+// sanitizers). Every Level 4 variable header — type MOPT, rows, columns, imaginary flag, name
+// length — must describe data inside the file before matio opens it.
+bool CheckMatKind(const std::string& path, uint64_t size, std::string* problem) {
+  File file(std::fopen(path.c_str(), "rb"));
+  if (file == nullptr) {
+    *problem = ErrnoText(errno);
+    return false;
+  }
+  unsigned char head[kMat5HeaderBytes];
+  if (size >= kMat5HeaderBytes && ReadAt(file.get(), 0, kMat5HeaderBytes, head) &&
+      ((head[126] == 'I' && head[127] == 'M') || (head[126] == 'M' && head[127] == 'I'))) {
+    return true;  // Level 5: ScanMat5Elements checks it
+  }
+  static const unsigned char kHdf5[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1A, '\n'};
+  unsigned char sig[8];
+  if (size >= 520 && ReadAt(file.get(), 512, 8, sig) && std::memcmp(sig, kHdf5, 8) == 0) {
+    return true;  // v7.3: HDF5 checks its own structure
+  }
+  uint64_t pos = 0;
+  int count = 0;
+  while (pos < size) {
+    unsigned char h[20];
+    if (size - pos < 20 || !ReadAt(file.get(), pos, 20, h)) {
+      *problem = "not a MATLAB MAT file (no valid MAT-file header)";
+      return false;
+    }
+    uint32_t type = DecodeU32(h, false);
+    bool big = false;
+    if (type > 4999) {
+      type = DecodeU32(h, true);
+      big = true;
+    }
+    const uint32_t m = type / 1000, o = type / 100 % 10, p = type / 10 % 10, t = type % 10;
+    const uint64_t rows = DecodeU32(h + 4, big), cols = DecodeU32(h + 8, big);
+    const uint32_t imag = DecodeU32(h + 12, big), name_length = DecodeU32(h + 16, big);
+    static const uint64_t kBytes[6] = {8, 4, 4, 2, 2, 1};
+    const uint64_t data = (m <= 4 && o == 0 && p <= 5 && t <= 2 && imag <= 1)
+                              ? rows * cols * kBytes[p] * (imag + 1)
+                              : std::numeric_limits<uint64_t>::max();
+    if (data == std::numeric_limits<uint64_t>::max() || name_length == 0 ||
+        name_length > 4096 || rows > size || cols > size || data > size - pos ||
+        pos + 20 + name_length + data > size) {
+      *problem = count == 0 ? "not a MATLAB MAT file (no valid MAT-file header)"
+                            : "the file is damaged: its " + Ordinal(count + 1) +
+                                  " Level 4 variable (byte " + std::to_string(pos) +
+                                  ") does not fit in the file";
+      return false;
+    }
+    pos += 20 + name_length + data;
+    ++count;
+  }
+  return true;
+}
+
 // ---------------------------------------------------------------------------------------------
 // Opening for reading.
 
@@ -422,6 +479,7 @@ MatFile OpenMatForReading(const std::string& path, MatioSession* session, size_t
     *problem = "the file is empty (0 bytes), not a MAT file";
     return nullptr;
   }
+  if (!CheckMatKind(path, static_cast<uint64_t>(st.st_size), problem)) return nullptr;
   session->Clear();
   MatFile mat(Mat_Open(path.c_str(), MAT_ACC_RDONLY));
   if (mat == nullptr) {

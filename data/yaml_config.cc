@@ -501,6 +501,12 @@ bool CheckYamlText(const std::string& text, const std::string& path, std::string
   int line = 1, column = 1, depth = 0;
   char quote = 0;
   bool comment = false;
+  // Line state for the block-context ',' rule: at the line's start (indentation so far), the
+  // line's indentation and last significant character, and the indentation of an open block
+  // scalar (| or >) whose more-indented lines are free text (-1: none).
+  bool line_start = true;
+  int indent = 0, block_indent = -1;
+  size_t last_significant = std::string::npos;
   const auto fail = [&](const std::string& what) {
     *error = path + ":" + std::to_string(line) + ":" + std::to_string(column) + ": " + what;
     return false;
@@ -527,9 +533,34 @@ bool CheckYamlText(const std::string& text, const std::string& path, std::string
       return fail(std::string("control character ") + hex + " is not allowed in a YAML "
                   "config (is this a binary file?)");
     } else if (c == '\n') {
+      // A line ending in a block-scalar indicator (key: |, - >-, …) opens free text below it.
+      if (last_significant != std::string::npos && depth == 0 && quote == 0 && block_indent < 0) {
+        size_t b = last_significant;
+        while (b > 0 && text[b - 1] != ' ' && text[b - 1] != '\t' && text[b - 1] != '\n') --b;
+        const std::string token = text.substr(b, last_significant - b + 1);
+        if ((token[0] == '|' || token[0] == '>') &&
+            token.find_first_not_of("|>+-0123456789") == std::string::npos) {
+          block_indent = indent;
+        }
+      }
       comment = false;
       if (quote == '\'') quote = 0;  // a plain single-quoted scalar does not span lines here
+      line_start = true;
+      indent = 0;
+      last_significant = std::string::npos;
+    } else if (line_start && (c == ' ' || c == '\t' || c == '\r')) {
+      ++indent;
+    } else if (line_start && (line_start = false, block_indent >= 0 && indent > block_indent)) {
+      // Inside a block scalar: free text to the end of the line.
+      comment = true;
     } else if (!comment) {
+      if (block_indent >= 0) block_indent = -1;  // the block scalar has ended
+      // yaml-cpp 0.7 loops on a ',' that begins a line in block context (found by fuzzing:
+      // "e\n#\n," hangs it); YAML does not allow one there anyway.
+      if (c == ',' && column == indent + 1 && depth == 0 && quote == 0) {
+        return fail("a line cannot begin with ',' outside [ ] or { }");
+      }
+      if (c != ' ' && c != '\t' && c != '\r') last_significant = i;
       if (quote != 0) {
         if (c == static_cast<unsigned char>(quote)) quote = 0;
       } else if (c == '"' || c == '\'') {

@@ -10,7 +10,7 @@ packages=(
   libgtest-dev libbenchmark-dev
   gnuplot-nox
   chromium python3-jsonschema
-  clang libclang-rt-14-dev
+  clang libclang-rt-14-dev time
 )
 
 missing=()

@@ -77,6 +77,40 @@ TEST_P(InnerRace, DiagnosedWithBpfiAndShaftSidebands) {
 
 INSTANTIATE_TEST_SUITE_P(Cwru, InnerRace, ::testing::Values("105", "106"));
 
+// A long record is diagnosed block by block (bounded memory): 130 cut into 3 blocks of 40000
+// samples gives the same verdict, its BPFO line on the blocks' coarser grid, and says so.
+TEST(LongRecord, BlocksAveragedGiveTheSameVerdict) {
+  Recording rec;
+  std::string error;
+  ASSERT_TRUE(ReadRecording(DataDir() + "/130.mat", ReadOptions(), &rec, &error)) << error;
+  const std::vector<double> all = rec.samples;
+  const size_t block = 40000;
+  rec.samples.resize(block);
+  rec.total_samples = all.size();
+  const BlockReader next = [&](int k, std::vector<double>* x, std::string*) {
+    x->assign(all.begin() + k * block, all.begin() + (k + 1) * block);
+    return true;
+  };
+  DiagnoseResult r;
+  ASSERT_TRUE(DiagnoseRecordingInBlocks(rec, 3, next, Skf6205(), DiagnoseOptions(), &r, &error))
+      << error;
+  EXPECT_EQ(r.diagnosis.fault, "outer_race");
+  EXPECT_GT(r.diagnosis.confidence, 0.8);
+  EXPECT_EQ(r.blocks, 3);
+  EXPECT_EQ(r.analysed_samples, 3 * block);
+  EXPECT_NEAR(r.ses.resolution_hz, 12000.0 / 40000.0, 1e-12);
+  EXPECT_NEAR(r.duration_s, all.size() / 12000.0, 1e-9);
+  EXPECT_NE(DiagnosisTable(r).find("the SES is the mean of 3 blocks"), std::string::npos);
+  // A block of the wrong length is an error naming it.
+  const BlockReader short_block = [&](int, std::vector<double>* x, std::string*) {
+    x->assign(10, 0.0);
+    return true;
+  };
+  EXPECT_FALSE(DiagnoseRecordingInBlocks(rec, 2, short_block, Skf6205(), DiagnoseOptions(), &r,
+                                         &error));
+  EXPECT_NE(error.find("block 1 has 10 samples, not 40000"), std::string::npos) << error;
+}
+
 TEST(Normal, Record97IsNone) {
   const DiagnoseResult r = Diagnose("97");
   EXPECT_EQ(r.diagnosis.fault, "none") << Describe(r);

@@ -4,6 +4,7 @@
 // file:// mirror (the project cannot test CWRU's site).
 #include "data/recording.h"
 
+#include <algorithm>
 #include <gtest/gtest.h>
 #include <matio.h>
 #include <sys/wait.h>
@@ -307,6 +308,36 @@ TEST_F(RecordingTest, Record135Is48kHzAnd130Is12kHzFromTheCatalogue) {
   EXPECT_EQ(rec.fs_hz, 12000);
   EXPECT_EQ(rec.rate_source, "catalogue");
   EXPECT_EQ(rec.samples.size(), 121991u);
+}
+
+// A part of a record (bounded memory for long ones): the same samples as the whole read, cut;
+// the whole length reported; a start beyond the end refused; a duration cap in seconds.
+TEST_F(RecordingTest, PartOfARecordIsTheSameSamplesCut) {
+  Recording whole, part, timed;
+  std::string error;
+  ASSERT_TRUE(ReadRecording(RecordPath("130"), ReadOptions(), &whole, &error)) << error;
+  ReadOptions o;
+  o.first_sample = 50000;
+  o.max_samples = 30000;
+  ASSERT_TRUE(ReadRecording(RecordPath("130"), o, &part, &error)) << error;
+  ASSERT_EQ(part.samples.size(), 30000u);
+  EXPECT_TRUE(std::equal(part.samples.begin(), part.samples.end(), whole.samples.begin() + 50000));
+  EXPECT_EQ(part.total_samples, whole.samples.size());
+  EXPECT_EQ(part.first_sample, 50000u);
+  EXPECT_EQ(part.fs_hz, whole.fs_hz);
+  EXPECT_EQ(part.rpm, whole.rpm);
+  o.first_sample = whole.samples.size() - 10;  // cut to the end
+  ASSERT_TRUE(ReadRecording(RecordPath("130"), o, &part, &error)) << error;
+  EXPECT_EQ(part.samples.size(), 10u);
+  EXPECT_EQ(part.samples.back(), whole.samples.back());
+  o.first_sample = whole.samples.size();
+  EXPECT_FALSE(ReadRecording(RecordPath("130"), o, &part, &error));
+  EXPECT_NE(error.find("is beyond its end"), std::string::npos) << error;
+  ReadOptions t;
+  t.max_duration_s = 2.5;
+  ASSERT_TRUE(ReadRecording(RecordPath("130"), t, &timed, &error)) << error;
+  EXPECT_EQ(timed.samples.size(), 30000u);  // 2.5 s at 12 kHz
+  EXPECT_EQ(timed.samples[29999], whole.samples[29999]);
 }
 
 TEST_F(RecordingTest, RpmFromX130Rpm) {

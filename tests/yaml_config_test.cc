@@ -154,9 +154,9 @@ TEST_F(YamlConfigTest, PlainTextIsRejected) {
 TEST_F(YamlConfigTest, ControlCharactersNonUtf8AndDeepNestingAreRefused) {
   YamlMap m;
   std::string error;
-  EXPECT_FALSE(YamlMap::LoadString(std::string(",0\x99\xf5_324\xbd\x02\x1c" "0\xcf\xd3" "2"),
+  EXPECT_FALSE(YamlMap::LoadString(std::string("x: 0\x99\xf5_324\xbd\x02\x1c" "0\xcf\xd3" "2"),
                                    "side.yaml", &m, &error));
-  EXPECT_NE(error.find("side.yaml:1:3: byte 0x99 is not UTF-8 text"), std::string::npos) << error;
+  EXPECT_NE(error.find("side.yaml:1:5: byte 0x99 is not UTF-8 text"), std::string::npos) << error;
   EXPECT_FALSE(YamlMap::LoadString("a: 1\nb: x\x02y\n", "c.yaml", &m, &error));
   EXPECT_NE(error.find("c.yaml:2:5: control character 0x02 is not allowed"), std::string::npos)
       << error;
@@ -165,11 +165,21 @@ TEST_F(YamlConfigTest, ControlCharactersNonUtf8AndDeepNestingAreRefused) {
   EXPECT_NE(error.find("d.yaml:1:68: collections are nested more than 64 deep"), std::string::npos)
       << error;
   // yaml-cpp 0.7 hangs on a document that begins with ',' (tests/fuzz_regressions/fuzz_yaml).
-  for (const char* text : {",", "  , x", "# c\n\n,", "a: 1\n---\n,", "--- ,"}) {
-    EXPECT_FALSE(YamlMap::LoadString(text, "f.yaml", &m, &error)) << text;
-    EXPECT_NE(error.find("a YAML document cannot begin with ','"), std::string::npos) << error;
+  EXPECT_FALSE(YamlMap::LoadString("--- ,", "f.yaml", &m, &error));
+  EXPECT_NE(error.find("f.yaml:1:5: a YAML document cannot begin with ','"), std::string::npos)
+      << error;
+  // ... and on a ',' that begins a line in block context ("e\n#\n,": fuzz_csv's second find).
+  for (const char* text : {",", "  , x", "# c\n\n,", "a: 1\n---\n,", "e\n#\n,", "e #\n, x",
+                           "a: 1\n  , b\n"}) {
+    EXPECT_FALSE(YamlMap::LoadString(text, "g.yaml", &m, &error)) << text;
+    EXPECT_NE(error.find("a line cannot begin with ',' outside [ ] or { }"), std::string::npos)
+        << error;
   }
-  EXPECT_NE(error.find("f.yaml:1:5:"), std::string::npos) << error;
+  EXPECT_NE(error.find("g.yaml:2:3:"), std::string::npos) << error;
+  // A ',' beginning a line inside a flow collection, a quoted string or a block scalar is text.
+  ASSERT_TRUE(YamlMap::LoadString("b: [1\n  , 2]\nnote: |\n  , free text\n  more\nc: 3\n", "h.yaml",
+                                  &m, &error))
+      << error;
   // UTF-8, tabs inside values, brackets in quotes and comments are text.
   ASSERT_TRUE(YamlMap::LoadString("name: \"Kugellager \xc3\xa4 [[[\"  # {{{ \nb: [1, [2]]\r\n",
                                   "e.yaml", &m, &error))
