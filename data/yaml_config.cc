@@ -607,6 +607,14 @@ bool CheckYamlText(const std::string& text, const std::string& path, std::string
           column = static_cast<int>(first) + 1;
           return fail("a YAML document cannot begin with ','");
         }
+        // Nor, for yaml-cpp 0.7, with a node property followed by ',' ("&s," and "!t," hang it);
+        // a config's top level is a plain mapping, so an anchor or tag there is refused.
+        if (rest[first] == '&' || rest[first] == '!') {
+          column = static_cast<int>(first) + 1;
+          return fail(std::string("a config's top level is a mapping of 'key: value' lines; it "
+                                  "cannot begin with ") +
+                      (rest[first] == '&' ? "an anchor (&)" : "a tag (!)"));
+        }
         at_start = false;
       }
     }

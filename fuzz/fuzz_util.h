@@ -3,6 +3,7 @@
 #ifndef BEARINGCAL_FUZZ_FUZZ_UTIL_H_
 #define BEARINGCAL_FUZZ_FUZZ_UTIL_H_
 
+#include <errno.h>  // program_invocation_short_name (GNU)
 #include <unistd.h>
 
 #include <cstddef>
@@ -13,11 +14,13 @@
 
 namespace bearingcal {
 
-// /tmp/bearingcal-fuzz-<pid>, created on first use.
+// /tmp/bearingcal-<program name> (e.g. bearingcal-fuzz_mat), created on first use. The name is
+// fixed so that paths in messages, and with them the coverage features, are the same on every run
+// (FUZZ_RUNS with FUZZ_SEED is then repeatable); one fuzzer of a kind at a time.
 inline const std::string& FuzzDir() {
   static const std::string dir = [] {
     const std::string d = (std::filesystem::temp_directory_path() /
-                           ("bearingcal-fuzz-" + std::to_string(::getpid())))
+                           ("bearingcal-" + std::string(program_invocation_short_name)))
                               .string();
     std::filesystem::create_directories(d);
     return d;

@@ -6,7 +6,8 @@
 #      .mat file (a truncated real file), CSV cuts with their sidecars, every shipped YAML config.
 #   2. The regression inputs of tests/fuzz_regressions/<target>/ (inputs that once crashed a
 #      target or leaked) are run first: each must pass.
-#   3. Each target runs FUZZ_SECONDS (default 60) under ASan + UBSan + LeakSanitizer; a crash, a
+#   3. Each target runs FUZZ_SECONDS (default 60), or FUZZ_RUNS inputs from seed FUZZ_SEED (what CI
+#      does: repeatable), under ASan + UBSan + LeakSanitizer; a crash, a
 #      leak, a timeout (> 10 s for one input) or an out-of-memory (> 2 GiB) fails the script, and
 #      the input is kept in FUZZ_BUILD_DIR/fuzz-artifacts/ to become a regression input.
 #   4. A table of executions per second and coverage (libFuzzer's edge "cov" and feature "ft"
@@ -24,6 +25,7 @@ done
 
 corpus="$bd/fuzz-corpus"
 artifacts="$bd/fuzz-artifacts"
+rm -rf "$corpus"  # the same seeds every time: with FUZZ_SEED and FUZZ_RUNS a run is repeatable
 mkdir -p "$corpus/mat" "$corpus/csv" "$corpus/yaml" "$artifacts"
 "$bd/fuzz/make_fuzz_seeds" "$data" "$corpus/seeds" >/dev/null
 cp "$corpus/seeds/mat/"*.mat "$corpus/mat/"
@@ -53,7 +55,15 @@ for target in fuzz_mat fuzz_csv fuzz_yaml; do
     fi
   fi
   log="$bd/$target.log"
-  if ! (cd "$artifacts" && "$bd/fuzz/$target" -max_total_time="$seconds" -print_final_stats=1 \
+  # FUZZ_RUNS (with FUZZ_SEED) runs a fixed number of inputs: the same inputs on every machine
+  # with the same build, which is what CI does; otherwise FUZZ_SECONDS of whatever comes.
+  if [[ -n "${FUZZ_RUNS:-}" ]]; then
+    limit=(-runs="$FUZZ_RUNS" -seed="${FUZZ_SEED:-1}")
+  else
+    limit=(-max_total_time="$seconds" ${FUZZ_SEED:+-seed="$FUZZ_SEED"})
+  fi
+  t0=$(date +%s)
+  if ! (cd "$artifacts" && "$bd/fuzz/$target" "${limit[@]}" -print_final_stats=1 \
           -timeout=10 -rss_limit_mb=2048 -max_len=65536 -artifact_prefix="$artifacts/$target-" \
           "$corpus/$kind" >"$log" 2>&1); then
     echo "fuzz: $target found a failure; the input is in $artifacts, the end of $log:" >&2
@@ -66,7 +76,7 @@ for target in fuzz_mat fuzz_csv fuzz_yaml; do
   cov=$(sed -n 's/.* cov: \([0-9]*\).*/\1/p' <<<"$last")
   ft=$(sed -n 's/.* ft: \([0-9]*\).*/\1/p' <<<"$last")
   corp=$(sed -n 's/.* corp: \([0-9]*\).*/\1/p' <<<"$last")
-  echo "| $target | $seconds | ${runs:-?} | ${eps:-?} | ${cov:-?} | ${ft:-?} | ${corp:-?} | $nreg |" >>"$report"
+  echo "| $target | $(( $(date +%s) - t0 )) | ${runs:-?} | ${eps:-?} | ${cov:-?} | ${ft:-?} | ${corp:-?} | $nreg |" >>"$report"
 done
 cat "$report"
 exit "$status"

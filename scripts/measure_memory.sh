@@ -46,7 +46,7 @@ measure() {  # label record command...
   shift 2
   local rc=0
   /usr/bin/time -f "%M %e" -o "$out/time.txt" "$@" >/dev/null 2>"$out/stderr.txt" || rc=$?
-  read -r kb wall <"$out/time.txt"
+  read -r kb wall < <(tail -1 "$out/time.txt")  # GNU time puts "Command exited ..." first
   echo "| $label | $record | $((kb / 1024)) | $wall | $rc |" >>"$table"
 }
 for f in "$data"/*.mat; do

@@ -64,7 +64,7 @@ if [[ ${#failed[@]} -gt 0 ]]; then
   echo "sanitize: FAILED: ${failed[*]}" >&2
   exit 1
 fi
-if [[ "${FUZZ_SECONDS:-60}" != "0" ]]; then
+if [[ "${FUZZ_SECONDS:-60}" != "0" || -n "${FUZZ_RUNS:-}" ]]; then
   FUZZ_BUILD_DIR="$bd" bash "$root/scripts/fuzz.sh"
 fi
 echo "sanitize: all clean in $(( $(date +%s) - start )) s"

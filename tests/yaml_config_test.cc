@@ -165,6 +165,10 @@ TEST_F(YamlConfigTest, ControlCharactersNonUtf8AndDeepNestingAreRefused) {
   EXPECT_NE(error.find("d.yaml:1:68: collections are nested more than 64 deep"), std::string::npos)
       << error;
   // yaml-cpp 0.7 hangs on a document that begins with ',' (tests/fuzz_regressions/fuzz_yaml).
+  for (const char* text : {"&s,", "!t,", "--- &a\nb: 1"}) {
+    EXPECT_FALSE(YamlMap::LoadString(text, "f.yaml", &m, &error)) << text;
+    EXPECT_NE(error.find("it cannot begin with a"), std::string::npos) << error;
+  }
   EXPECT_FALSE(YamlMap::LoadString("--- ,", "f.yaml", &m, &error));
   EXPECT_NE(error.find("f.yaml:1:5: a YAML document cannot begin with ','"), std::string::npos)
       << error;
