@@ -2,8 +2,6 @@
 // data/csv_io.h). The input is split at its first NUL byte: before it the CSV, after it (if any)
 // the sidecar "input.csv.yaml". Success must give finite samples and a positive rate; a refusal
 // must give a message.
-#include <cmath>
-#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 
@@ -25,13 +23,6 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   ReadOptions options;
   Recording rec;
   std::string error;
-  if (ReadRecording(path, options, &rec, &error)) {
-    if (!(rec.fs_hz > 0) || rec.samples.empty()) std::abort();
-    for (double v : rec.samples) {
-      if (!std::isfinite(v)) std::abort();
-    }
-  } else if (error.empty()) {
-    std::abort();
-  }
+  CheckReadOutcome(ReadRecording(path, options, &rec, &error), rec, error);
   return 0;
 }

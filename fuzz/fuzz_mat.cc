@@ -1,9 +1,6 @@
 // libFuzzer target: the .mat recording reader (data/recording.h, data/mat_io.h via matio) on
 // arbitrary bytes, for each channel. It must return true or false with a message, never crash,
 // leak or read out of bounds (ASan, UBSan); a success must hold finite samples and a positive rate.
-#include <cmath>
-#include <cstdlib>
-
 #include "data/recording.h"
 #include "fuzz/fuzz_util.h"
 
@@ -15,14 +12,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     options.channel = channel;
     Recording rec;
     std::string error;
-    if (ReadRecording(path, options, &rec, &error)) {
-      if (!(rec.fs_hz > 0) || rec.samples.empty()) std::abort();
-      for (double v : rec.samples) {
-        if (!std::isfinite(v)) std::abort();
-      }
-    } else if (error.empty()) {
-      std::abort();  // a refusal must say why
-    }
+    CheckReadOutcome(ReadRecording(path, options, &rec, &error), rec, error);
   }
   return 0;
 }

@@ -6,11 +6,15 @@
 #include <errno.h>  // program_invocation_short_name (GNU)
 #include <unistd.h>
 
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
+
+#include "data/recording.h"
 
 namespace bearingcal {
 
@@ -36,6 +40,19 @@ inline std::string WriteFuzzFile(const std::string& name, const uint8_t* data, s
     std::fclose(f);
   }
   return path;
+}
+
+// What every reader must do with any input: a success holds finite samples at a positive rate; a
+// refusal says why. Anything else aborts (libFuzzer reports it).
+inline void CheckReadOutcome(bool ok, const Recording& rec, const std::string& error) {
+  if (ok) {
+    if (!(rec.fs_hz > 0) || rec.samples.empty()) std::abort();
+    for (double v : rec.samples) {
+      if (!std::isfinite(v)) std::abort();
+    }
+  } else if (error.empty()) {
+    std::abort();
+  }
 }
 
 }  // namespace bearingcal
