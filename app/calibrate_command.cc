@@ -766,6 +766,20 @@ int RunCheck(const std::string& config, std::ostream& out, std::ostream& err) {
   YamlMap top;
   std::string error;
   if (!YamlMap::LoadFile(config, &top, &error)) return Fail(err, kExitBadInput, error);
+  // A bearing file names its balls, a rig file its shaft (and neither names a bearing or rig).
+  if (top.Has("balls") && !top.Has("bearing")) {
+    BearingGeometry g;
+    if (!LoadBearingFile(config, &g, &error)) return Fail(err, kExitBadInput, error);
+    out << config << ": a valid bearing file (" << g.name << ", " << g.num_balls << " balls)\n";
+    return kExitOk;
+  }
+  if (top.Has("shaft") && !top.Has("rig")) {
+    RunConfig rig;
+    if (!LoadRigFile(config, &rig, &error)) return Fail(err, kExitBadInput, error);
+    out << config << ": a valid rig file" << (rig.rig_name.empty() ? "" : " (" + rig.rig_name + ")")
+        << "\n";
+    return kExitOk;
+  }
   if (top.Has("items")) {
     BatchManifest manifest;
     if (!LoadBatchManifest(config, &manifest, &error)) return Fail(err, kExitBadInput, error);

@@ -106,8 +106,9 @@ struct ReportArgs {
 };
 int RunReport(const ReportArgs& args, std::ostream& out, std::ostream& err);
 
-// `bearingcal check --config=FILE`: validates a run config or a calibration config (one with a
-// top-level `model:`) without simulating anything: every problem with file, line and key.
+// `bearingcal check --config=FILE`: validates a run config, a calibration config (one with a
+// top-level `model:`), a bearing or rig file, or a batch manifest (top-level `items:`) without
+// simulating anything: every problem with file, line and key.
 int RunCheck(const std::string& config, std::ostream& out, std::ostream& err);
 
 // report.json of a calibration: parameters, fit, amplitude_gap, gap_rms_db, starts, records.

@@ -362,6 +362,18 @@ bool LoadBearingFile(const std::string& path, BearingGeometry* geometry, std::st
   return true;
 }
 
+bool LoadRigFile(const std::string& path, RunConfig* config, std::string* error) {
+  YamlMap m;
+  if (!YamlMap::LoadFile(path, &m, error)) return false;
+  ConfigErrors errors;
+  ReadRig(m, config, &errors);
+  if (!errors.empty()) {
+    if (error) *error = errors.ToString();
+    return false;
+  }
+  return true;
+}
+
 bool LoadRunConfig(const std::string& path, RunConfig* config, std::string* error) {
   *config = RunConfig();
   config->path = path;

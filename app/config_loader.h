@@ -49,6 +49,9 @@ struct RunConfig {
 // A bearing definition file (configs/bearings/*.yaml).
 bool LoadBearingFile(const std::string& path, BearingGeometry* geometry, std::string* error);
 
+// A rig file (configs/rigs/*.yaml) into config->params and config->rig_name.
+bool LoadRigFile(const std::string& path, RunConfig* config, std::string* error);
+
 // A run config with its bearing and rig. On failure *error holds every problem, one per line.
 bool LoadRunConfig(const std::string& path, RunConfig* config, std::string* error);
 

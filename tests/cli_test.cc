@@ -797,6 +797,18 @@ TEST_F(CliTest, CheckValidatesRunAndCalibrationConfigsWithoutRunning) {
   RunResult r = Run("check --config=" + Quote(Config("runs/cwru_131_outer_007.yaml")));
   EXPECT_EQ(r.exit_code, 0) << r;
   EXPECT_TRUE(HasText(r.out, "a valid run config"));
+  r = Run("check --config=" + Quote(Config("bearings/skf6205.yaml")));
+  EXPECT_EQ(r.exit_code, 0) << r;
+  EXPECT_TRUE(HasText(r.out, "a valid bearing file (SKF 6205-2RS JEM, 9 balls)")) << r;
+  r = Run("check --config=" + Quote(Config("rigs/sawalhi_3k3.yaml")));
+  EXPECT_EQ(r.exit_code, 0) << r;
+  EXPECT_TRUE(HasText(r.out, "a valid rig file")) << r;
+  r = Run("check --config=" + Quote(Write("rig.yaml", "shaft: {mass_kg: -1}\n")));
+  EXPECT_EQ(r.exit_code, 2) << r;
+  EXPECT_TRUE(HasText(r.err, "rig.yaml:1:")) << r;
+  r = Run("check --config=" + Quote(Config("batches/cwru_outer_007.yaml")));
+  EXPECT_EQ(r.exit_code, 0) << r;
+  EXPECT_TRUE(HasText(r.out, "a valid batch manifest (8 items: 4 calibrate, 4 diagnose)")) << r;
   r = Run("check --config=" + Quote(Config("calibrations/calibrate_130_133.yaml")));
   EXPECT_EQ(r.exit_code, 0) << r;
   EXPECT_TRUE(HasText(r.out, "4 free parameters, 4 records"));
@@ -811,7 +823,7 @@ TEST_F(CliTest, CheckValidatesRunAndCalibrationConfigsWithoutRunning) {
   r = Run("check --config=" + Quote(Write("run.yaml", "bearing: nope.yaml\n")));
   EXPECT_EQ(r.exit_code, 2) << r;
   EXPECT_TRUE(HasText(r.err, "run.yaml"));
-  EXPECT_TRUE(NothingWrittenBut({"bad.yaml", "run.yaml"}));
+  EXPECT_TRUE(NothingWrittenBut({"bad.yaml", "run.yaml", "rig.yaml"}));
 }
 
 // ---------------------------------------------------------------------------------------------
