@@ -21,7 +21,6 @@ namespace bearingcal {
 namespace {
 
 using nlohmann::json;
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 std::string Fmt(double v, int precision = 4) {
   std::ostringstream s;
