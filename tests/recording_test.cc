@@ -1,4 +1,4 @@
-// Tests of data/recording: the 12 shared CWRU records against records.tsv (length, rate, speed,
+// Tests of data/recording: every shared CWRU record against records.tsv (length, rate, speed,
 // SHA-256), the shipped catalogue, every error the header promises, simulate-style .mat files,
 // CSV files with and without header and sidecar, and scripts/fetch_cwru.sh against a local
 // file:// mirror (the project cannot test CWRU's site).
@@ -138,7 +138,18 @@ class RecordingTest : public ::testing::Test {
 TEST_F(RecordingTest, EverySharedRecordMatchesRecordsTsv) {
   const auto rows = ReadRecordsTsv();
   if (rows.empty()) GTEST_SKIP() << "no records.tsv in " << DataDir();
-  ASSERT_EQ(rows.size(), 12u);
+  // No fixed count: the table grows (12 rows, then 14 with the fan-end 294 and 295). Instead every
+  // .mat file in the data directory must be a row of the table and every row a file, so a file
+  // added without its row (or a row whose file is missing) fails here.
+  std::set<std::string> listed_files;
+  for (const auto& row : rows) listed_files.insert(row.at("file"));
+  EXPECT_EQ(listed_files.size(), rows.size()) << "a file is listed twice in records.tsv";
+  for (const auto& entry : fs::directory_iterator(DataDir())) {
+    if (entry.path().extension() == ".mat") {
+      EXPECT_EQ(listed_files.count(entry.path().filename().string()), 1u)
+          << entry.path() << " is not in records.tsv";
+    }
+  }
   for (const auto& row : rows) {
     const std::string path = DataDir() + "/" + row.at("file");
     SCOPED_TRACE(path);
@@ -192,13 +203,18 @@ TEST_F(RecordingTest, CatalogueAgreesWithRecordsTsvForTheSharedRecords) {
     EXPECT_EQ(e->load_hp, std::stoi(row.at("load_hp")));
     EXPECT_EQ(e->rpm, std::stod(row.at("rpm")));
     EXPECT_EQ(e->sha256, row.at("sha256"));
-    EXPECT_EQ(e->bearing, "6205");
+    // records.tsv marks a fault on the fan-end bearing (SKF 6203; 294, 295) by its location
+    // "fan-end outer race @6:00"; the catalogue must then name bearing 6203 at position FE, or a
+    // diagnosis that follows the catalogue reads the wrong channel with the wrong geometry.
+    const bool fan_end = row.at("fault_location").rfind("fan-end ", 0) == 0;
+    EXPECT_EQ(e->bearing, fan_end ? "6203" : "6205");
     if (e->fault == "outer_race") {
-      EXPECT_EQ("outer race @" + e->or_position, row.at("fault_location"));
+      EXPECT_EQ(std::string(fan_end ? "fan-end " : "") + "outer race @" + e->or_position,
+                row.at("fault_location"));
     } else {
       EXPECT_EQ(e->or_position, "");
     }
-    EXPECT_EQ(e->position, e->fault == "normal" ? "none" : "DE");
+    EXPECT_EQ(e->position, e->fault == "normal" ? "none" : (fan_end ? "FE" : "DE"));
   }
 }
 
@@ -226,7 +242,28 @@ TEST(CwruCatalogTest, ShippedTableIsSmallConsistentAndHonestAboutProvenance) {
     EXPECT_EQ(e.fault == "normal", e.diameter_in == 0);
     EXPECT_EQ(e.fault == "outer_race", !e.or_position.empty());
   }
-  EXPECT_EQ(verified, 12u);
+  // The verified rows are exactly the records of ../shared/data/cwru/records.tsv (14 rows now,
+  // 12 before the fan-end 294 and 295), whatever their number.
+  std::set<std::string> verified_records;
+  for (const CwruCatalogEntry& e : catalog) {
+    if (e.verified()) verified_records.insert(e.record);
+  }
+  EXPECT_EQ(verified_records.size(), verified);
+  const auto rows = ReadRecordsTsv();
+  if (!rows.empty()) {
+    std::set<std::string> shared;
+    for (const auto& row : rows) shared.insert(row.at("record"));
+    EXPECT_EQ(verified_records, shared);
+  }
+  // The two fan-end records: their fault is on the SKF 6203 at the fan end.
+  for (const char* r : {"294", "295"}) {
+    const CwruCatalogEntry* fe = FindCwruRecord(catalog, r);
+    ASSERT_NE(fe, nullptr) << r;
+    EXPECT_EQ(fe->bearing, "6203") << r;
+    EXPECT_EQ(fe->position, "FE") << r;
+    EXPECT_EQ(fe->fault, "outer_race") << r;
+    EXPECT_EQ(fe->or_position, "6:00") << r;
+  }
   // The normal baselines and the 12k drive-end 0.007/0.014/0.021 in IR, ball and OR@6 series.
   for (int r : {97,  98,  99,  100, 105, 106, 107, 108, 118, 119, 120, 121, 130, 131,
                 132, 133, 169, 170, 171, 172, 185, 186, 187, 188, 197, 198, 199, 200,
