@@ -55,3 +55,6 @@ add_test(NAME report_schema_test
 add_test(NAME batch_test
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/batch_test.sh $<TARGET_FILE:bearingcal>
                  ${PROJECT_SOURCE_DIR} ${BEARINGCAL_DEFAULT_DATA_DIR})
+
+# The angular-contact bearing file is read through the config loader (tests/bearing_test.cc).
+target_link_libraries(bearing_test PRIVATE bearingcal::app_lib)  # LoadBearingFile

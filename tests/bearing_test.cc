@@ -2,7 +2,9 @@
 #include "model/bearing.h"
 
 #include <cmath>
+#include <string>
 
+#include "app/config_loader.h"
 #include "gtest/gtest.h"
 
 namespace bearingcal {
@@ -59,6 +61,77 @@ TEST(Kinematics, PureRollingHasNoSliding) {
 TEST(Kinematics, EntrainmentSpeed) {
   // MODEL.md §3.1: u = ω_s (D² − d²)/(4D) = 1.736 m/s for the 6205 at 1772 rpm.
   EXPECT_NEAR(KinematicEntrainmentSpeed(Skf6205(), 1772.0), 1.736, 0.001);
+}
+
+// A 7205-like angular-contact bearing, α = 40°: 13 balls of 5/16 in (7.9375 mm) on a 38.5 mm
+// pitch circle (configs/bearings/ac7205_40deg.yaml; illustrative geometry, not a catalogue
+// bearing). The expected multiples of shaft speed are the closed forms evaluated outside the
+// project (Python, math.cos(math.radians(40))): γ = (d/D) cos α = 0.157934487,
+//   BPFO = (Z/2)(1 − γ) = 5.473426,  BPFI = (Z/2)(1 + γ) = 7.526574,
+//   BSF = (D/2d)(1 − γ²) = 2.364704,  FTF = (1 − γ)/2 = 0.421033.
+// Mutations they catch (tried on a scratch copy of model/bearing.cc and app/config_loader.cc):
+//   cos α dropped in DiameterRatio          -> BPFO 5.159903, BPFI 7.840097, FTF 0.396916
+//   cos(40) taken in radians (no deg->rad)  -> BPFO 7.393762, BPFI 5.606238, FTF 0.568751
+//   degrees converted to radians twice       -> BPFO 5.160002
+//   cos² α instead of cos α                  -> BPFO 5.713599
+// Every one is off by more than 0.5 %, so a 1e-6 relative tolerance (the printed digits) is ample.
+BearingGeometry AngularContact7205Like() {
+  BearingGeometry g;
+  g.name = "7205-like angular contact, 40 deg";
+  g.num_balls = 13;
+  g.ball_diameter_m = 0.3125 * kInchToMeter;
+  g.pitch_diameter_m = 38.5e-3;
+  g.contact_angle_rad = 40.0 * 3.14159265358979323846 / 180.0;
+  return g;
+}
+
+void ExpectAngularContactMultiples(const BearingGeometry& g) {
+  const FaultFrequencies f = ComputeFaultFrequencies(g, 60.0);  // 1 Hz shaft
+  ExpectWithin(f.bpfo_hz, 5.473426, 1e-6);
+  ExpectWithin(f.bpfi_hz, 7.526574, 1e-6);
+  ExpectWithin(f.bsf_hz, 2.364704, 1e-6);
+  ExpectWithin(f.ftf_hz, 0.421033, 2e-6);
+  // At 1800 rpm (30 Hz) the same multiples scale linearly.
+  const FaultFrequencies f30 = ComputeFaultFrequencies(g, 1800.0);
+  ExpectWithin(f30.bpfo_hz, 30.0 * 5.473426, 1e-6);
+  ExpectWithin(f30.bpfi_hz, 30.0 * 7.526574, 1e-6);
+  ExpectWithin(f30.bsf_hz, 30.0 * 2.364704, 1e-6);
+  ExpectWithin(f30.ftf_hz, 30.0 * 0.421033, 2e-6);
+  // The cage turns at 2π·FTF, the ball spins at 2π·BSF, and the entrainment speed is
+  // u = ω_s (D/4)(1 − γ²) (Hamrock–Dowson mean of the ball and race speeds along the contact
+  // line); at 1800 rpm 2π·30·0.0385/4·(1 − 0.157934²) = 1.769016 m/s.
+  ExpectWithin(CageAngularSpeed(g, 1800.0), 2.0 * 3.14159265358979323846 * 30.0 * 0.421033, 2e-6);
+  ExpectWithin(BallSpinAngularSpeed(g, 1800.0),
+               2.0 * 3.14159265358979323846 * 30.0 * 2.364704, 1e-6);
+  ExpectWithin(KinematicEntrainmentSpeed(g, 1800.0), 1.769016, 1e-6);
+}
+
+TEST(FaultFrequencies, AngularContact40DegreesMatchesClosedForms) {
+  const BearingGeometry g = AngularContact7205Like();
+  std::string error;
+  ASSERT_TRUE(g.IsValid(&error)) << error;
+  ExpectWithin(g.DiameterRatio(), 0.157934487, 1e-8);
+  ExpectAngularContactMultiples(g);
+  // The same bearing at α = 0 is a different bearing: the contact angle must matter.
+  BearingGeometry radial = g;
+  radial.contact_angle_rad = 0.0;
+  EXPECT_GT(ComputeFaultFrequencies(radial, 60.0).bpfi_hz, 7.8);
+}
+
+TEST(FaultFrequencies, AngularContactBearingFileIsReadInDegrees) {
+  // configs/bearings/ac7205_40deg.yaml says contact_angle_deg: 40. The loader must convert it to
+  // radians once: a missing or doubled conversion gives the BPFO 7.3938 or 5.1600 listed above.
+  BearingGeometry g;
+  std::string error;
+  ASSERT_TRUE(LoadBearingFile(std::string(BEARINGCAL_SOURCE_DIR) +
+                                  "/configs/bearings/ac7205_40deg.yaml",
+                              &g, &error))
+      << error;
+  EXPECT_NEAR(g.contact_angle_rad, 0.69813170079773180, 1e-15);
+  EXPECT_EQ(g.num_balls, 13);
+  EXPECT_NEAR(g.ball_diameter_m, 7.9375e-3, 1e-15);
+  EXPECT_NEAR(g.pitch_diameter_m, 38.5e-3, 1e-15);
+  ExpectAngularContactMultiples(g);
 }
 
 TEST(BearingGeometry, RejectsUnphysicalGeometry) {
