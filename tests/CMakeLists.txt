@@ -58,3 +58,6 @@ add_test(NAME batch_test
 
 # The angular-contact bearing file is read through the config loader (tests/bearing_test.cc).
 target_link_libraries(bearing_test PRIVATE bearingcal::app_lib)  # LoadBearingFile
+
+# Closed-form checks of the absolute response level (issue 16).
+bearingcal_add_test(absolute_level_test bearingcal::model)
