@@ -94,9 +94,45 @@ TEST(StaticEquilibrium, IsAnEquilibriumOfTheDynamics) {
     if (mode == LoadMode::kBearingLoad) {
       EXPECT_NEAR(-forces.fy, 500.0, 1e-6);
     }
-    // Friction μQ pushes the rings sideways: |f_x| is of order μ·W, the sign set by the rotation.
-    EXPECT_GT(std::fabs(forces.fx), 0.2 * 0.02 * (-forces.fy));
-    EXPECT_LT(std::fabs(forces.fx), 2.0 * 0.02 * (-forces.fy));
+    // The bearing force recomputed here from MODEL.md §5 with the prepared constants: each loaded
+    // ball carries Q_j = K δ_j^{3/2}, δ_j = Δx cos θ_j + Δy sin θ_j − c + h_film (velocities are
+    // zero, so no contact damping), and the friction μQ_j acts on the pedestal along the shaft's
+    // surface motion, the tangent (−sin θ_j, cos θ_j) for θ increasing with the shaft.
+    // Catches: friction with the wrong sign (−μQ), applied along the normal, or μ mis-scaled.
+    const double dx = pm.initial_state[kXs] - pm.initial_state[kXp];
+    const double dy = pm.initial_state[kYs] - pm.initial_state[kYp];
+    double fx = 0.0, fy = 0.0, friction_x = 0.0, kxx = 0.0;
+    for (int j = 0; j < f.num_balls; ++j) {
+      const double delta = dx * f.cos_theta[j] + dy * f.sin_theta[j] - p.radial_clearance_m +
+                           pm.derived.film_thickness_m;
+      if (delta <= 0.0) continue;
+      const double q = pm.derived.contact_constant * std::pow(delta, 1.5);
+      fx += q * (f.cos_theta[j] - 0.02 * f.sin_theta[j]);
+      fy += q * (f.sin_theta[j] + 0.02 * f.cos_theta[j]);
+      friction_x -= 0.02 * q * f.sin_theta[j];
+      kxx += 1.5 * pm.derived.contact_constant * std::sqrt(delta) * f.cos_theta[j] * f.cos_theta[j];
+    }
+    EXPECT_NEAR(forces.fx, fx, 1e-9 * std::fabs(fy));
+    EXPECT_NEAR(forces.fy, fy, 1e-9 * std::fabs(fy));
+    // Sign: the loaded balls sit at the bottom (sin θ < 0), where the shaft surface moves in +x;
+    // the friction drags the pedestal that way (f_x > 0) and the shaft the other (x_s < 0).
+    EXPECT_GT(forces.fx, 0.0);
+    EXPECT_LT(pm.initial_state[kXs], 0.0);
+    EXPECT_GT(pm.initial_state[kXp], 0.0);
+    // Level, from a linear-response argument: the friction alone, Σ μ Q_j (−sin θ_j) ≈ μ W,
+    // pushes the rings apart by Δx = −f_x (1/k_s + 1/k_p), which brings a restoring Hertz force
+    // k_xx Δx (k_xx = Σ k_t cos² θ_j, the tangent stiffness in x), so
+    //   f_x = F_friction / (1 + k_xx (1/k_s + 1/k_p)).
+    // The ball set (ball 1 at 270°) is symmetric about the y axis, so there is no other x force.
+    // Measured: F_friction = 9.997 N against μ·W = 10 N (the friction's own y part, μQ cos θ,
+    // shifts the loads by 3e-4), f_x = 3.040 N (2.827 N with the shaft force), the formula within
+    // 4e-5 (Δx ≈ 0.2 µm against δ of µm: the Hertz law is close to linear over it); 1e-3 allows
+    // for both. The old check accepted anything from 0.2 to 2 μW of either sign.
+    // Catches: a friction force μQ that the equilibrium solver leaves out (f_x = 0), one that
+    // the x stiffness does not resist (f_x = F_friction, 3.3× too large), μ mis-scaled.
+    const double compliance_x = 1.0 / p.shaft_stiffness_n_per_m + 1.0 / p.pedestal_stiffness_n_per_m;
+    EXPECT_NEAR(friction_x / (0.02 * -forces.fy), 1.0, 1e-3);
+    EXPECT_NEAR(forces.fx / (friction_x / (1.0 + kxx * compliance_x)), 1.0, 1e-3);
   }
 }
 
@@ -109,13 +145,49 @@ TEST(StaticEquilibrium, LoadPathPitfall) {
   p.radial_load_n = 500.0;
   const double clearances[] = {0.0, 5e-6, 10e-6};
   const double expected[] = {58.0, 9.0, 0.0};
+  // The exact figure, solved here independently: no friction, film or gravity, ball 1 at the
+  // bottom, so the ball set is symmetric about the y axis and the rings move only in y. With the
+  // rings approaching by Δ (shaft down relative to the pedestal), the bearing carries
+  //   F(Δ) = Σ_j K max(0, −Δ sin θ_j − c)^{3/2} (−sin θ_j),
+  // and the shaft (k_s y_s = F − W) and pedestal (k_p y_p = −F) springs close the loop:
+  //   Δ = y_p − y_s = (W − F(Δ))/k_s − F(Δ)/k_p,
+  // monotone in Δ, solved by bisection to 1e-18 m. For c = 10 µm the free shaft sag W/k_s =
+  // 6.74 µm never reaches the balls, so F = 0 exactly.
+  // Catches: a clearance subtracted twice or not at all (0 → 9, 9 → 0 or 58 N), the shaft
+  // force put on the pedestal, k_p left out of the load path (58 → 70 N), K mis-scaled.
+  auto solve = [&](double c) {
+    BallKinematics kin(s, 0.0);
+    KinematicFrame f;
+    kin.Evaluate(0.0, &f);
+    auto force = [&](double delta) {
+      double total = 0.0;
+      for (int j = 0; j < f.num_balls; ++j) {
+        const double overlap = -delta * f.sin_theta[j] - c;
+        if (overlap > 0.0) total += 9.3e9 * std::pow(overlap, 1.5) * (-f.sin_theta[j]);
+      }
+      return total;
+    };
+    double lo = 0.0, hi = 500.0 / p.shaft_stiffness_n_per_m;
+    for (int it = 0; it < 200 && hi - lo > 1e-18; ++it) {
+      const double mid = 0.5 * (lo + hi);
+      const double g = mid - (500.0 - force(mid)) / p.shaft_stiffness_n_per_m +
+                       force(mid) / p.pedestal_stiffness_n_per_m;
+      (g > 0.0 ? hi : lo) = mid;
+    }
+    return force(0.5 * (lo + hi));
+  };
   for (int i = 0; i < 3; ++i) {
     p.radial_clearance_m = clearances[i];
     PreparedModel<double> pm;
     std::string error;
     ASSERT_TRUE(PrepareModel(s, p, 0.0, &pm, &error)) << error;
-    EXPECT_NEAR(pm.bearing_load_n, expected[i], 3.0) << "clearance " << clearances[i];
+    const double exact = solve(clearances[i]);
+    // The Newton solver stops at a force residual below 1e-9 N; 1e-6 N leaves room for it.
+    EXPECT_NEAR(pm.bearing_load_n, exact, 1e-6) << "clearance " << clearances[i];
+    // MODEL.md §5 rounds to whole newtons (exact: 58.172, 9.282 and 0 N).
+    EXPECT_NEAR(pm.bearing_load_n, expected[i], 0.5) << "clearance " << clearances[i];
   }
+  EXPECT_EQ(solve(10e-6), 0.0);
 }
 
 TEST(StaticEquilibrium, FilmConsumesClearance) {
