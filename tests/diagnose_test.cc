@@ -3,6 +3,7 @@
 #include "app/diagnose.h"
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <string>
 
@@ -16,16 +17,26 @@ std::string DataDir() {
   return env != nullptr && *env != '\0' ? env : BEARINGCAL_DEFAULT_DATA_DIR;
 }
 
-DiagnoseResult Diagnose(const std::string& record, const std::string& band = "protrugram") {
+DiagnoseResult Diagnose(const std::string& record, const std::string& band = "protrugram",
+                        const std::string& channel = "DE",
+                        const BearingGeometry& bearing = Skf6205()) {
   Recording rec;
   std::string error;
   ReadOptions ro;
+  ro.channel = channel;
   EXPECT_TRUE(ReadRecording(DataDir() + "/" + record + ".mat", ro, &rec, &error)) << error;
   DiagnoseOptions options;
   options.band = band;
   DiagnoseResult result;
-  EXPECT_TRUE(DiagnoseRecording(rec, Skf6205(), options, &result, &error)) << error;
+  EXPECT_TRUE(DiagnoseRecording(rec, bearing, options, &result, &error)) << error;
   return result;
+}
+
+const FamilyEvidence* Evidence(const DiagnoseResult& r, const std::string& family) {
+  for (const FamilyEvidence& e : r.diagnosis.evidence) {
+    if (e.family == family) return &e;
+  }
+  return nullptr;
 }
 
 const PeakFinding* Peak(const DiagnoseResult& r, const std::string& family, int order) {
@@ -57,6 +68,36 @@ TEST_P(OuterRace, DiagnosedWithTheFirstBpfoPeakWithinOnePercent) {
 
 INSTANTIATE_TEST_SUITE_P(Cwru, OuterRace,
                          ::testing::Values("130", "131", "132", "133", "234", "135"));
+
+// 294 and 295: the 0.007 in outer-race fault on the FAN-END bearing (SKF 6203, 8 balls), the fan-
+// end counterpart of 130 and 131 (records.tsv). Read the FE channel and use the 6203 geometry: its
+// BPFO is 3.0530 × the shaft rate (the CWRU fan-end multiple; 91.44 Hz at 1797 rpm, 90.37 Hz at
+// 1776 rpm), against 3.5848 for the drive-end 6205.
+class FanEndOuterRace : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(FanEndOuterRace, DiagnosedOnTheFeChannelWithThe6203Geometry) {
+  // Measured (protrugram band): 294 (1797 rpm) outer_race, confidence 0.95, BPFO×1 at 91.81 Hz
+  // against 91.44 Hz, all 5 harmonics at 29–42 dB; 295 (1776 rpm) outer_race, confidence 0.68
+  // (2×BSF lines 7.7 dB weaker), BPFO×1 at 90.73 Hz against 90.37 Hz, 5 of 5 at 29–36 dB. Both
+  // lines sit +0.40 % above the nominal multiple, inside the 1 % the drive-end records get.
+  // Catches: the reader or the test taking the DE channel (no BPFO of the 6203 in it), the 6205
+  // geometry (BPFO 107.4 Hz, 17 % off), a catalogue row with the wrong speed.
+  const DiagnoseResult r = Diagnose(GetParam(), "protrugram", "FE", Skf6203());
+  EXPECT_EQ(r.channel, "FE");
+  EXPECT_EQ(r.rpm_source, "file");
+  EXPECT_NEAR(r.frequencies.bpfo_hz / (r.rpm / 60.0), 3.0530, 5e-4);
+  EXPECT_EQ(r.diagnosis.fault, "outer_race") << Describe(r);
+  const PeakFinding* p = Peak(r, "bpfo", 1);
+  ASSERT_NE(p, nullptr);
+  EXPECT_TRUE(p->found) << Describe(r);
+  EXPECT_NEAR(p->found_hz / (3.0530 * r.rpm / 60.0), 1.0, 0.01) << Describe(r);
+  const FamilyEvidence* e = Evidence(r, "bpfo");
+  ASSERT_NE(e, nullptr);
+  EXPECT_EQ(e->harmonics_found, 5) << Describe(r);
+  EXPECT_GT(r.diagnosis.confidence, 0.5) << Describe(r);  // measured 0.95 and 0.68
+}
+
+INSTANTIATE_TEST_SUITE_P(Cwru, FanEndOuterRace, ::testing::Values("294", "295"));
 
 class InnerRace : public ::testing::TestWithParam<const char*> {};
 
@@ -120,11 +161,33 @@ TEST(Normal, Record97IsNone) {
 class BallFault : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(BallFault, NotClaimedAsARaceFaultWithConfidence) {
-  // Benchmark grade N: envelope analysis does not diagnose these ball faults.
+  // Benchmark grade N: envelope analysis does not diagnose these ball faults. What the SES holds
+  // (measured): lines of every family, none dominant. 118: BPFO 4 of 5 harmonics (score 2.89),
+  // BPFI 3 (1.87), 2×BSF 2 (1.74), called outer_race at confidence 0.30; 119: BPFI 3 with 8
+  // shaft sidebands (2.41), BPFO 3 (1.94), called inner_race at 0.02. So:
   const DiagnoseResult r = Diagnose(GetParam());
-  if (r.diagnosis.fault == "outer_race" || r.diagnosis.fault == "inner_race") {
-    EXPECT_LT(r.diagnosis.confidence, 0.5) << Describe(r);
+  // No verdict, whichever it is (ball and none included), may be confident: the leader's lines
+  // are within the clear ratio (3×) of the runner-up's, and the table says so. Catches a
+  // confidence that ignores the runner-up (118 would get 0.85) and a "ball" or "none" verdict
+  // reported as certain, which the old check let through.
+  EXPECT_LT(r.diagnosis.confidence, 0.5) << Describe(r);
+  EXPECT_NE(r.diagnosis.explanation.find("uncertain"), std::string::npos) << Describe(r);
+  // The verdict follows the family whose found lines carry the most amplitude (rule 9a), or is
+  // "none" when the evidence conflicts. Catches a family-to-fault mix-up (bpfo reported as
+  // "ball", the benchmark's truth here, would pass any check of the verdict alone).
+  const FamilyEvidence* leader = nullptr;
+  for (const FamilyEvidence& e : r.diagnosis.evidence) {
+    if (e.family == "ftf" || e.score < 1.0) continue;
+    if (leader == nullptr || e.amplitude_sum > leader->amplitude_sum) leader = &e;
   }
+  ASSERT_NE(leader, nullptr) << Describe(r);  // both records have candidates (scores > 1)
+  EXPECT_TRUE(r.diagnosis.fault == FaultForFamily(leader->family) || r.diagnosis.fault == "none")
+      << Describe(r) << " leader " << leader->family;
+  int candidates = 0;
+  for (const FamilyEvidence& e : r.diagnosis.evidence) {
+    if (e.family != "ftf" && e.score >= 1.0) ++candidates;
+  }
+  EXPECT_GE(candidates, 2) << Describe(r);  // measured: 3 in each
 }
 
 INSTANTIATE_TEST_SUITE_P(Cwru, BallFault, ::testing::Values("118", "119"));
@@ -132,10 +195,38 @@ INSTANTIATE_TEST_SUITE_P(Cwru, BallFault, ::testing::Values("118", "119"));
 TEST(PartlyDiagnosable, Record198IsReportedWithItsEvidence) {
   // Graded P2: no clear BPFO line in a plain band-passed envelope. Whatever the verdict, the
   // report carries the BPFO family's evidence and an explanation.
+  // Measured (protrugram band 4.05–5.01 kHz): outer_race at confidence 0.11; BPFO×1 not found
+  // (−1.1 dB at 104.07 Hz), ×2 at 208.02 Hz (17.3 dB) and ×5 at 519.46 Hz (12.0 dB) found, a
+  // track at slip −1.76 % (fundamental 104.01 Hz); BPFI is nearly as strong (score 0.90 against
+  // 1.24). That is what "partly diagnosable" means here: the right family, weakly.
   const DiagnoseResult r = Diagnose("198");
-  ASSERT_NE(Peak(r, "bpfo", 1), nullptr);
-  EXPECT_FALSE(r.diagnosis.explanation.empty());
   std::printf("198: %s\n", Describe(r).c_str());
+  EXPECT_FALSE(r.diagnosis.explanation.empty());
+  // The nominal line: 3.5848 × 1772/60 = 105.87 Hz (MODEL.md §1). Catches the wrong speed or
+  // geometry in the diagnosis.
+  EXPECT_NEAR(r.frequencies.bpfo_hz, 105.87, 0.01);
+  for (int order = 1; order <= 5; ++order) {
+    const PeakFinding* p = Peak(r, "bpfo", order);
+    ASSERT_NE(p, nullptr) << order;
+    EXPECT_NEAR(p->expected_hz, order * r.frequencies.bpfo_hz, 1e-9) << order;
+    // A found line lies in its ±2 % slip window (AnalysisOptions::slip_tolerance), give or take
+    // the parabolic refinement's bin.
+    if (p->found) {
+      EXPECT_LE(std::fabs(p->found_hz / p->expected_hz - 1.0),
+                0.02 + r.ses.resolution_hz / p->expected_hz)
+          << order;
+    }
+  }
+  // The BPFO family is found, weakly: at least two harmonics on one track, with a slip inside
+  // the 1–2 % CWRU rigs show, and it leads, so the verdict is outer_race — at low confidence.
+  // Catches a lost BPFO track (the verdict turns "none" or inner_race) and an over-confident call.
+  const FamilyEvidence* e = Evidence(r, "bpfo");
+  ASSERT_NE(e, nullptr);
+  EXPECT_GE(e->harmonics_found, 2) << Describe(r);
+  EXPECT_TRUE(e->tracked) << Describe(r);
+  EXPECT_NEAR(e->fundamental_hz / r.frequencies.bpfo_hz, 1.0, 0.02) << Describe(r);
+  EXPECT_EQ(r.diagnosis.fault, "outer_race") << Describe(r);
+  EXPECT_LT(r.diagnosis.confidence, 0.5) << Describe(r);
 }
 
 TEST(Kurtogram, AlsoFindsTheOuterRaceFaultOf130) {
@@ -169,6 +260,42 @@ TEST(Json, HasTheFieldsTheIssueNames) {
   for (const char* key : {"family", "order", "expected_hz", "found_hz", "amplitude", "snr_db"}) {
     EXPECT_TRUE(j["peaks"][0].contains(key)) << key;
   }
+  // The values, not only the keys: each field is the diagnosis's own figure, and the fault
+  // frequencies are the 6205's CWRU multiples at the file's 1796 rpm (BPFO 3.5848, BPFI 5.4152,
+  // FTF 0.39828 and 2·BSF 4.7135 × 29.933 Hz). Catches a key written from the wrong member
+  // (bpfi under "bpfo", expected_hz under "found_hz"), a lost band edge or peak.
+  const DiagnoseResult r = Diagnose("130");
+  const double fr = 1796.0 / 60.0;
+  EXPECT_NEAR(j["fault_frequencies_hz"]["bpfo"].get<double>(), 3.5848 * fr, 5e-4 * 3.5848 * fr);
+  EXPECT_NEAR(j["fault_frequencies_hz"]["bpfi"].get<double>(), 5.4152 * fr, 5e-4 * 5.4152 * fr);
+  EXPECT_NEAR(j["fault_frequencies_hz"]["ftf"].get<double>(), 0.39828 * fr, 5e-4 * 0.39828 * fr);
+  EXPECT_NEAR(2.0 * j["fault_frequencies_hz"]["bsf"].get<double>(), 4.7135 * fr,
+              5e-4 * 4.7135 * fr);
+  EXPECT_EQ(j["fault"], r.diagnosis.fault);
+  EXPECT_EQ(j["fault"], "outer_race");
+  EXPECT_EQ(j["confidence"].get<double>(), r.diagnosis.confidence);
+  EXPECT_EQ(j["band_hz"][0].get<double>(), r.band.lo_hz);
+  EXPECT_EQ(j["band_hz"][1].get<double>(), r.band.hi_hz);
+  EXPECT_LT(r.band.lo_hz, r.band.hi_hz);
+  EXPECT_EQ(j["band_method"], r.band.method);
+  ASSERT_EQ(j["peaks"].size(), r.diagnosis.peaks.size());
+  for (size_t i = 0; i < r.diagnosis.peaks.size(); ++i) {
+    const PeakFinding& p = r.diagnosis.peaks[i];
+    const nlohmann::json& jp = j["peaks"][i];
+    SCOPED_TRACE(p.family + " x" + std::to_string(p.order));
+    EXPECT_EQ(jp["family"], p.family);
+    EXPECT_EQ(jp["order"], p.order);
+    EXPECT_EQ(jp["expected_hz"].get<double>(), p.expected_hz);
+    EXPECT_EQ(jp["found_hz"].get<double>(), p.found_hz);
+    EXPECT_EQ(jp["amplitude"].get<double>(), p.amplitude);
+    EXPECT_EQ(jp["snr_db"].get<double>(), p.snr_db);
+    EXPECT_EQ(jp["found"].get<bool>(), p.found);
+  }
+  // The first BPFO line of 130 in the JSON: found, within 1 % of the nominal line.
+  EXPECT_EQ(j["peaks"][0]["family"], "bpfo");
+  EXPECT_EQ(j["peaks"][0]["order"], 1);
+  EXPECT_TRUE(j["peaks"][0]["found"].get<bool>());
+  EXPECT_NEAR(j["peaks"][0]["found_hz"].get<double>() / (3.5848 * fr), 1.0, 0.01);
 }
 
 }  // namespace
