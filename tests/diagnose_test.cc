@@ -181,7 +181,11 @@ TEST_P(BallFault, NotClaimedAsARaceFaultWithConfidence) {
     if (leader == nullptr || e.amplitude_sum > leader->amplitude_sum) leader = &e;
   }
   ASSERT_NE(leader, nullptr) << Describe(r);  // both records have candidates (scores > 1)
-  EXPECT_TRUE(r.diagnosis.fault == FaultForFamily(leader->family) || r.diagnosis.fault == "none")
+  // The mapping written out here, not FaultForFamily's, so a mix-up there cannot cancel.
+  const std::string expected = leader->family == "bpfo"   ? "outer_race"
+                               : leader->family == "bpfi" ? "inner_race"
+                                                          : "ball";
+  EXPECT_TRUE(r.diagnosis.fault == expected || r.diagnosis.fault == "none")
       << Describe(r) << " leader " << leader->family;
   int candidates = 0;
   for (const FamilyEvidence& e : r.diagnosis.evidence) {
