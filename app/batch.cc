@@ -129,6 +129,7 @@ std::string Duration(double s) {
 }
 
 std::string ReadText(const std::string& path) {
+  if (!InputFileProblem(path).empty()) return "";  // never a FIFO (blocks) or a device
   std::ifstream in(path, std::ios::binary);
   std::ostringstream s;
   s << in.rdbuf();
@@ -136,6 +137,7 @@ std::string ReadText(const std::string& path) {
 }
 
 bool ReadJson(const std::string& path, json* out) {
+  if (!InputFileProblem(path).empty()) return false;  // never a FIFO (blocks) or a device
   std::ifstream in(path);
   if (!in) return false;
   try {
@@ -508,6 +510,21 @@ bool LoadBatchManifest(const std::string& path, BatchManifest* manifest, std::st
       if (keys.count("duration_s") == 0) item.duration_s = 0;
       if (keys.count("rpm") == 0) item.rpm = 0;
       if (keys.count("fs_hz") == 0) item.fs_hz = 0;
+      // An item's files may not exist yet (the item then fails on its own), but one that
+      // exists and cannot be read is refused here, before any item runs: a directory, a FIFO
+      // (reading its config for the fingerprint would block), a device, no read permission.
+      for (const auto& [key, value] :
+           {std::pair<const char*, const std::string*>{"config", &item.config},
+            {"record", &item.record},
+            {"bearing", &item.bearing}}) {
+        bool missing = false;
+        const std::string problem = value->empty() ? "" : InputFileProblem(*value, &missing);
+        if (!missing && !problem.empty()) {
+          errors.Add((given.count(key) ? e.Where(key) + ": " + e.FullKey(key)
+                                       : d.Where(key) + ": " + d.FullKey(key)) +
+                     " = " + QuotePath(*value) + " cannot be read: " + problem);
+        }
+      }
       m.items.push_back(item);
     }
   }
@@ -586,6 +603,9 @@ int RunBatchSummary(const std::string& manifest_path, const std::string& out_dir
                     std::ostream& err) {
   if (manifest_path.empty()) return Fail(err, kExitBadInput, "summary: --manifest=FILE is required");
   if (out_dir.empty()) return Fail(err, kExitBadInput, "summary: --out_dir=DIR is required");
+  if (const std::string problem = PathNameProblem(out_dir); !problem.empty()) {
+    return Fail(err, kExitBadInput, "summary: --out_dir=" + QuotePath(out_dir) + ": " + problem);
+  }
   BatchManifest manifest;
   std::string error;
   if (!LoadBatchManifest(manifest_path, &manifest, &error)) return Fail(err, kExitBadInput, error);
@@ -612,6 +632,10 @@ int RunBatchSummary(const std::string& manifest_path, const std::string& out_dir
 int RunBatch(const BatchArgs& args, std::ostream& out, std::ostream& err) {
   if (args.manifest.empty()) return Fail(err, kExitBadInput, "batch: --manifest=FILE is required");
   if (args.out_dir.empty()) return Fail(err, kExitBadInput, "batch: --out_dir=DIR is required");
+  if (const std::string problem = OutputDirectoryProblem(args.out_dir); !problem.empty()) {
+    return Fail(err, kExitWriteFailure,
+                "batch: cannot write to --out_dir=" + QuotePath(args.out_dir) + ": " + problem);
+  }
   if (args.jobs < 1 || args.jobs > 256) {
     return Fail(err, kExitBadInput, "batch: --jobs=" + std::to_string(args.jobs) +
                                         " must lie in [1, 256]");

@@ -61,9 +61,15 @@ bool LoadCalibrationConfig(const std::string& path, CalibrationConfig* config, s
       RecordSpec spec;
       if (r.GetPath("path", &spec.path, &errors, true,
                     {{"BEARINGCAL_DATA_DIR", BEARINGCAL_DEFAULT_DATA_DIR}})) {
-        if (!std::filesystem::exists(spec.path)) {
-          errors.Add(r.Where("path") + ": record file '" + spec.path +
-                     "' does not exist (set BEARINGCAL_DATA_DIR or fix the path)");
+        // Never std::filesystem::exists: it throws on a name over 255 bytes.
+        bool missing = false;
+        const std::string problem = InputFileProblem(spec.path, &missing);
+        if (missing) {
+          errors.Add(r.Where("path") + ": record file " + QuotePath(spec.path) +
+                     " does not exist (set BEARINGCAL_DATA_DIR or fix the path)");
+        } else if (!problem.empty()) {
+          errors.Add(r.Where("path") + ": record file " + QuotePath(spec.path) +
+                     " cannot be read: " + problem);
         }
       }
       r.GetChoice("channel", {"DE", "FE", "BA"}, &spec.channel, &errors, false);
@@ -520,6 +526,10 @@ json CalibrationReportJson(const CalibrationConfig& config,
 int RunCalibrate(const CalibrateArgs& args, std::ostream& out, std::ostream& err) {
   if (args.config.empty()) return Fail(err, kExitBadInput, "calibrate: --config=FILE is required");
   if (args.out_dir.empty()) return Fail(err, kExitBadInput, "calibrate: --out_dir=DIR is required");
+  if (const std::string problem = OutputDirectoryProblem(args.out_dir); !problem.empty()) {
+    return Fail(err, kExitWriteFailure,
+                "calibrate: cannot write to --out_dir=" + QuotePath(args.out_dir) + ": " + problem);
+  }
   CalibrationConfig c;
   std::string error;
   if (!LoadCalibrationConfig(args.config, &c, &error)) return Fail(err, kExitBadInput, error);
@@ -635,6 +645,10 @@ int RunCalibrate(const CalibrateArgs& args, std::ostream& out, std::ostream& err
 int RunTwin(const CalibrateArgs& args, std::ostream& out, std::ostream& err) {
   if (args.config.empty()) return Fail(err, kExitBadInput, "twin: --config=FILE is required");
   if (args.out_dir.empty()) return Fail(err, kExitBadInput, "twin: --out_dir=DIR is required");
+  if (const std::string problem = OutputDirectoryProblem(args.out_dir); !problem.empty()) {
+    return Fail(err, kExitWriteFailure,
+                "twin: cannot write to --out_dir=" + QuotePath(args.out_dir) + ": " + problem);
+  }
   CalibrationConfig c;
   std::string error;
   if (!LoadCalibrationConfig(args.config, &c, &error)) return Fail(err, kExitBadInput, error);
@@ -811,6 +825,13 @@ int RunCheck(const std::string& config, std::ostream& out, std::ostream& err) {
 int RunReport(const ReportArgs& args, std::ostream& out, std::ostream& err) {
   if (args.in.empty()) return Fail(err, kExitBadInput, "report: --in=DIR/report.json is required");
   if (args.out_dir.empty()) return Fail(err, kExitBadInput, "report: --out=DIR is required");
+  if (const std::string problem = OutputDirectoryProblem(args.out_dir); !problem.empty()) {
+    return Fail(err, kExitWriteFailure,
+                "report: cannot write to --out=" + QuotePath(args.out_dir) + ": " + problem);
+  }
+  if (const std::string problem = InputFileProblem(args.in); !problem.empty()) {
+    return Fail(err, kExitBadInput, "report: cannot read " + QuotePath(args.in) + ": " + problem);
+  }
   std::ifstream in(args.in);
   if (!in) return Fail(err, kExitBadInput, "report: cannot open '" + args.in + "'");
   json report;
@@ -826,8 +847,13 @@ int RunReport(const ReportArgs& args, std::ostream& out, std::ostream& err) {
                 "or 'fit'); give the report.json that calibrate or twin wrote");
   }
   if (!EnsureDirectory(args.out_dir, &error)) return Fail(err, kExitWriteFailure, error);
-  if (!WriteCalibrationReports(report, args.out_dir, &note, &error)) {
-    return Fail(err, kExitWriteFailure, error);
+  try {
+    if (!WriteCalibrationReports(report, args.out_dir, &note, &error)) {
+      return Fail(err, kExitWriteFailure, error);
+    }
+  } catch (const json::exception& e) {  // a hand-edited report.json: a value of the wrong type
+    return Fail(err, kExitBadInput, "report: '" + args.in + "' is not a bearingcal calibration "
+                                    "report as calibrate or twin writes it: " + e.what());
   }
   if (!note.empty()) err << "bearingcal: " << note << "\n";
   out << "wrote " << args.out_dir << "/report.md, report.html\n";

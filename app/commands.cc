@@ -1,10 +1,14 @@
 #include "app/commands.h"
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <iomanip>
 #include <sstream>
@@ -36,6 +40,11 @@ using nlohmann::json;
 
 bool ParentWritable(const std::string& path, std::string* error) {
   namespace fs = std::filesystem;
+  // Never a directory, FIFO or device at the output path, nor a name that cannot be.
+  if (const std::string problem = OutputFileProblem(path); !problem.empty()) {
+    *error = "cannot write " + QuotePath(path) + ": " + problem;
+    return false;
+  }
   fs::path parent = fs::path(path).parent_path();
   if (parent.empty()) parent = ".";
   std::error_code ec;
@@ -44,6 +53,11 @@ bool ParentWritable(const std::string& path, std::string* error) {
              (fs::exists(parent, ec) ? "'" + parent.string() + "' is a file, not a directory"
                                      : "directory '" + parent.string() +
                                            "' does not exist (create it first)");
+    return false;
+  }
+  if (access(parent.c_str(), W_OK | X_OK) != 0) {  // found now, not after minutes of work
+    *error = "cannot write '" + path + "': directory '" + parent.string() +
+             "' cannot be written into: " + std::strerror(errno);
     return false;
   }
   return true;
@@ -110,6 +124,14 @@ int RunSimulate(const SimulateArgs& args, std::ostream& out, std::ostream& err) 
   if (args.out.empty()) {
     return Fail(err, kExitBadInput, "simulate: --out=FILE.csv or --out=FILE.mat is required");
   }
+  std::string error;
+  // The outputs first: a hostile --out (a FIFO, /dev/zero, an over-long name) is refused as an
+  // output (exit 4) whatever its extension.
+  for (const std::string* path : {&args.out, &args.json}) {
+    if (!path->empty() && !OutputFileProblem(*path).empty() && !ParentWritable(*path, &error)) {
+      return Fail(err, kExitWriteFailure, error);
+    }
+  }
   const std::string ext = FileExtension(args.out);
   if (ext != "csv" && ext != "mat") {
     return Fail(err, kExitBadInput,
@@ -120,7 +142,6 @@ int RunSimulate(const SimulateArgs& args, std::ostream& out, std::ostream& err) 
         err, kExitBadInput,
         "simulate: --mat_name='" + args.mat_name + "' does not make a MATLAB variable name");
   }
-  std::string error;
   if (!ParentWritable(args.out, &error) ||
       (!args.json.empty() && !ParentWritable(args.json, &error))) {
     return Fail(err, kExitWriteFailure, error);
@@ -363,6 +384,10 @@ int RunStudy(const StudyArgs& args, std::ostream& out, std::ostream& err) {
     return Fail(err, kExitBadInput, "study: --name is required, one of: " + names);
   }
   if (args.out_dir.empty()) return Fail(err, kExitBadInput, "study: --out_dir=DIR is required");
+  if (const std::string problem = OutputDirectoryProblem(args.out_dir); !problem.empty()) {
+    return Fail(err, kExitWriteFailure,
+                "study: cannot write to --out_dir=" + QuotePath(args.out_dir) + ": " + problem);
+  }
   const std::vector<std::string> model_names = ModelStudyNames();
   if (!IsVibrationStudy(args.name) &&
       std::find(model_names.begin(), model_names.end(), args.name) == model_names.end()) {
@@ -440,7 +465,22 @@ int RunStudy(const StudyArgs& args, std::ostream& out, std::ostream& err) {
 }
 
 int Fail(std::ostream& err, int code, const std::string& message) {
-  err << "bearingcal: " << message << "\n";
+  // The last line of defence against a hostile name in a message: control characters other
+  // than line breaks and tabs (ESC above all) are escaped, so that no message drives the
+  // terminal. Paths are escaped where they enter (QuotePath), line breaks included.
+  std::string shown;
+  shown.reserve(message.size());
+  for (const char ch : message) {
+    const unsigned char c = static_cast<unsigned char>(ch);
+    if ((c < 0x20 && c != '\n' && c != '\t') || c == 0x7f) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\x%02x", c);
+      shown += buf;
+    } else {
+      shown += ch;
+    }
+  }
+  err << "bearingcal: " << shown << "\n";
   return code;
 }
 

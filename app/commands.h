@@ -3,7 +3,10 @@
 //
 // Exit codes (the same for every subcommand):
 //   0 success; 2 bad input (usage, config, file); 3 the model cannot be run as configured
-//   (unstable step, no static equilibrium, divergence); 4 an output cannot be written.
+//   (unstable step, no static equilibrium, divergence); 4 an output cannot be written;
+//   (5 a fit did not converge, app/calibrate_command.h; 6 batch items failed, app/batch.h);
+//   7 an internal error: an exception nothing else caught, reported by main's catch-all (a bug:
+//   please report it with the command line).
 // Nothing is written unless the whole command succeeds: outputs go to temporary files renamed
 // into place at the end, and are removed again if a later output fails.
 #ifndef BEARINGCAL_APP_COMMANDS_H_
@@ -15,7 +18,13 @@
 
 namespace bearingcal {
 
-enum ExitCode { kExitOk = 0, kExitBadInput = 2, kExitModelFailure = 3, kExitWriteFailure = 4 };
+enum ExitCode {
+  kExitOk = 0,
+  kExitBadInput = 2,
+  kExitModelFailure = 3,
+  kExitWriteFailure = 4,
+  kExitInternalError = 7,
+};
 
 // Writes "bearingcal: <message>" and a newline to err; returns code (return Fail(err, 2, "...")).
 int Fail(std::ostream& err, int code, const std::string& message);

@@ -7,16 +7,21 @@
 
 #include <unistd.h>
 
+#include <cstdlib>
 #include <cstring>
+#include <exception>
 #include <iostream>
+#include <new>
 #include <map>
 #include <set>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "app/batch.h"
 #include "app/calibrate_command.h"
 #include "app/commands.h"
+#include "data/file_util.h"
 
 DEFINE_string(bearing, "", "bearing definition YAML (configs/bearings/*.yaml)");
 DEFINE_double(rpm, 0.0, "shaft speed, rpm");
@@ -118,7 +123,7 @@ void PrintOverview(std::ostream& os) {
   }
   os << "\n'bearingcal <subcommand> --help' lists its flags. Exit codes: 0 ok, 2 bad input,\n"
         "3 model cannot be run as configured, 4 output cannot be written, 5 a fit did not converge,\n"
-        "6 some batch items failed.\n";
+        "6 some batch items failed, 7 internal error (a bug; please report it).\n";
 }
 
 void PrintHelp(const std::string& name, const Subcommand& cmd) {
@@ -132,9 +137,7 @@ void PrintHelp(const std::string& name, const Subcommand& cmd) {
   }
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
+int Main(int argc, char** argv) {
   if (argc < 2 || std::strcmp(argv[1], "--help") == 0 || std::strcmp(argv[1], "-h") == 0 ||
       std::strcmp(argv[1], "help") == 0) {
     PrintOverview(argc < 2 ? std::cerr : std::cout);
@@ -143,7 +146,7 @@ int main(int argc, char** argv) {
   const std::string sub = argv[1];
   const auto it = Subcommands().find(sub);
   if (it == Subcommands().end()) {
-    std::cerr << "bearingcal: unknown subcommand '" << sub << "'\n\n";
+    std::cerr << "bearingcal: unknown subcommand '" << bearingcal::PrintablePath(sub) << "'\n\n";
     PrintOverview(std::cerr);
     return bearingcal::kExitBadInput;
   }
@@ -160,8 +163,8 @@ int main(int argc, char** argv) {
   for (int i = 2; i < argc; ++i) {
     std::string arg = argv[i];
     if (arg.rfind("-", 0) != 0) {
-      std::cerr << "bearingcal " << sub << ": unexpected argument '" << arg
-                << "' (flags are written --name=value)\n";
+      std::cerr << "bearingcal " << sub << ": unexpected argument '"
+                << bearingcal::PrintablePath(arg) << "' (flags are written --name=value)\n";
       return bearingcal::kExitBadInput;
     }
     arg = arg.substr(arg.rfind("--", 0) == 0 ? 2 : 1);
@@ -185,12 +188,14 @@ int main(int argc, char** argv) {
     }
     if (!known || allowed.count(name) == 0) {
       std::cerr << "bearingcal " << sub << ": "
-                << (known ? "flag --" + name + " does not apply here" : "unknown flag --" + name)
+                << (known ? "flag --" + name + " does not apply here"
+                          : "unknown flag --" + bearingcal::PrintablePath(name))
                 << "; see 'bearingcal " << sub << " --help'\n";
       return bearingcal::kExitBadInput;
     }
     if (gflags::SetCommandLineOption(name.c_str(), value.c_str()).empty()) {
-      std::cerr << "bearingcal " << sub << ": bad value '" << value << "' for --" << name << " (a "
+      std::cerr << "bearingcal " << sub << ": bad value '" << bearingcal::PrintablePath(value)
+                << "' for --" << name << " (a "
                 << info.type << ")\n";
       return bearingcal::kExitBadInput;
     }
@@ -256,4 +261,34 @@ int main(int argc, char** argv) {
   s.harmonics = FLAGS_harmonics;
   s.band = gflags::GetCommandLineFlagInfoOrDie("band").is_default ? "" : FLAGS_band;
   return bearingcal::RunStudy(s, std::cout, std::cerr);
+}
+
+}  // namespace
+
+// The catch-all: an exception that nothing below caught is a bug, but it still ends with a
+// message and exit code 7 (app/commands.h), never std::terminate's abort and core dump.
+int main(int argc, char** argv) {
+  const std::string sub = argc >= 2 ? argv[1] : "";
+  const auto internal = [&](const std::string& what) {
+    std::cout.flush();
+    std::cerr << "bearingcal" << (sub.empty() ? "" : " " + bearingcal::PrintablePath(sub))
+              << ": internal error: " << bearingcal::PrintablePath(what)
+              << " (exit code 7; please report this with the command line)\n";
+    return bearingcal::kExitInternalError;
+  };
+  try {
+    // For tests of this catch-all only (tests/hostile_paths_test.cc): nothing else throws on
+    // purpose.
+    if (const char* t = std::getenv("BEARINGCAL_TEST_THROW"); t != nullptr && *t != '\0') {
+      if (std::string(t) == "unknown") throw 42;
+      throw std::runtime_error(std::string("BEARINGCAL_TEST_THROW=") + t);
+    }
+    return Main(argc, argv);
+  } catch (const std::bad_alloc&) {
+    return internal("out of memory (std::bad_alloc)");
+  } catch (const std::exception& e) {
+    return internal(std::string("unexpected exception: ") + e.what());
+  } catch (...) {
+    return internal("unexpected exception of unknown type");
+  }
 }

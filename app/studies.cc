@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "data/file_util.h"
 #include "model/contact.h"
 #include "reports/gnuplot.h"
 
@@ -594,11 +595,11 @@ bool PrepareStudyOutput(const std::string& name, const std::string& out_dir, boo
     *error = "study " + name + ": empty output directory";
     return false;
   }
-  std::error_code ec;
-  std::filesystem::create_directories(out_dir, ec);
-  if (ec || !std::filesystem::is_directory(out_dir)) {
-    *error = "study " + name + ": cannot create the output directory " + out_dir + ": " +
-             (ec ? ec.message() : std::string("exists and is not a directory"));
+  // EnsureDirectory never throws (std::filesystem::is_directory without an error_code does, on
+  // a name over 255 bytes) and refuses a FIFO, device or over-long name by name.
+  std::string why;
+  if (!EnsureDirectory(out_dir, &why)) {
+    *error = "study " + name + ": " + why;
     return false;
   }
   return true;

@@ -15,6 +15,8 @@
 #include <system_error>
 #include <utility>
 
+#include "data/file_util.h"
+
 namespace bearingcal {
 namespace {
 
@@ -124,13 +126,9 @@ struct ContentLine {
 };
 
 bool ReadWholeFile(const std::string& path, std::string* content, std::string* problem) {
-  struct stat st;
-  if (stat(path.c_str(), &st) != 0) {
-    *problem = ErrnoText(errno);
-    return false;
-  }
-  if (S_ISDIR(st.st_mode)) {
-    *problem = "it is a directory, not a CSV file";
+  // Never opened: a directory, a FIFO (opening one blocks), a device (/dev/zero never ends).
+  if (std::string why = InputFileProblem(path); !why.empty()) {
+    *problem = why == "it is a directory, not a file" ? "it is a directory, not a CSV file" : why;
     return false;
   }
   std::unique_ptr<FILE, FileCloser> file(std::fopen(path.c_str(), "rb"));
@@ -274,6 +272,13 @@ bool WriteCsv(const std::string& path, const CsvTable& table, std::string* error
                            "as a data row");
   }
 
+  // Never replaced: a FIFO or device at `path` (the temporary is renamed over it), nor written
+  // under a name that cannot be. A directory is left to the rename, which fails on it.
+  struct stat st;
+  const bool is_directory = stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
+  if (const std::string why = OutputFileProblem(path); !why.empty() && !is_directory) {
+    return Fail(error, "cannot write " + QuotePath(path) + ": " + why);
+  }
   TempFileWriter temp(path + ".tmp." + std::to_string(getpid()));
   std::string problem;
   if (!temp.Open(&problem)) return Fail(error, context + problem);
@@ -303,7 +308,7 @@ bool WriteCsv(const std::string& path, const CsvTable& table, std::string* error
 }
 
 bool ReadCsv(const std::string& path, CsvTable* table, std::string* error) {
-  const std::string context = "cannot read " + Quoted(path) + ": ";
+  const std::string context = "cannot read " + QuotePath(path) + ": ";
   if (table == nullptr) return Fail(error, context + "no output table given");
   std::string content;
   std::string problem;

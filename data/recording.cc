@@ -657,6 +657,9 @@ bool LoadCwruCatalog(const std::string& path, std::vector<CwruCatalogEntry>* ent
                      std::string* error) {
   const std::string context = "cannot read the CWRU catalogue " + Quoted(path) + ": ";
   if (entries == nullptr) return Fail(error, context + "no output vector given");
+  if (const std::string problem = InputFileProblem(path); !problem.empty()) {
+    return Fail(error, "cannot read the CWRU catalogue " + QuotePath(path) + ": " + problem);
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) return Fail(error, context + std::strerror(errno));
   static const std::vector<std::string> kColumns = {
@@ -769,6 +772,11 @@ bool ReadRecording(const std::string& path, const ReadOptions& options, Recordin
                    std::string* error) {
   if (out == nullptr) return Fail(error, "cannot read " + Quoted(path) + ": no output given");
   if (!CheckOptions(path, options, error)) return false;
+  // Before a reader opens it: a directory, a FIFO (opening one blocks), a device (/dev/zero never
+  // ends), an over-long or control-character name, a file that cannot be read.
+  if (const std::string problem = InputFileProblem(path); !problem.empty()) {
+    return Fail(error, "cannot read " + QuotePath(path) + ": " + problem);
+  }
   const std::string ext = FileExtension(path);
   if (ext == "mat") return ReadMatRecording(path, options, out, error);
   if (ext == "csv") return ReadCsvRecording(path, options, out, error);

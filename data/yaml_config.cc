@@ -1,5 +1,7 @@
 #include "data/yaml_config.h"
 
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
@@ -16,6 +18,8 @@
 #include <sstream>
 #include <system_error>
 #include <utility>
+
+#include "data/file_util.h"
 
 namespace bearingcal {
 
@@ -67,9 +71,9 @@ std::string Trim(const std::string& s) {
 
 // A scalar as shown in messages: quoted, and shortened when very long.
 std::string Shown(const std::string& text) {
-  constexpr size_t kMax = 60;
-  if (text.size() <= kMax) return "'" + text + "'";
-  return "'" + text.substr(0, kMax) + "...'";
+  constexpr size_t kMax = 60;  // control characters escaped: a value may be a hostile file name
+  if (text.size() <= kMax) return "'" + PrintablePath(text) + "'";
+  return "'" + PrintablePath(text.substr(0, kMax)) + "...'";
 }
 
 // What a node is, for "(got ...)".
@@ -440,15 +444,25 @@ bool YamlMap::LoadFile(const std::string& path, YamlMap* out, std::string* error
     }
     std::error_code ec;
     const fs::path p(path);
-    if (fs::is_directory(p, ec)) {
-      *error = path + ": is a directory, not a config file (give the path of a .yaml file)";
+    // Before anything opens it: a name that cannot be, a directory, a FIFO (opening one
+    // blocks), a device (/dev/zero never ends), a file that cannot be read.
+    bool missing = false;
+    const std::string problem = InputFileProblem(path, &missing);
+    if (!missing && !problem.empty()) {
+      struct stat st;
+      if (PathNameProblem(path).empty() && stat(path.c_str(), &st) == 0 && S_ISDIR(st.st_mode)) {
+        *error = PrintablePath(path) +
+                 ": is a directory, not a config file (give the path of a .yaml file)";
+      } else {
+        *error = PrintablePath(path) + ": cannot open config file: " + problem;
+      }
       return false;
     }
     errno = 0;
     std::ifstream in(p, std::ios::in | std::ios::binary);
     if (!in) {
       const int saved = errno;
-      if (!fs::exists(p, ec)) {
+      if (missing || !fs::exists(p, ec)) {
         std::string where;
         if (p.is_relative()) {
           const fs::path cwd = fs::current_path(ec);
@@ -1161,7 +1175,12 @@ bool YamlMap::GetPath(const std::string& key, std::string* path, ConfigErrors* e
       if (file_.empty() || ec) base = fs::current_path(ec);
       p = base / p;
     }
-    if (path) *path = p.lexically_normal().string();
+    const std::string normal = p.lexically_normal().string();
+    if (const std::string bad = PathNameProblem(normal); !bad.empty()) {
+      errors->Add(where + ": key '" + FullKey(key) + "' = " + Shown(raw) + ": " + bad);
+      return false;
+    }
+    if (path) *path = normal;
     return true;
   });
 }

@@ -61,3 +61,9 @@ target_link_libraries(bearing_test PRIVATE bearingcal::app_lib)  # LoadBearingFi
 
 # Closed-form checks of the absolute response level (issue 16).
 bearingcal_add_test(absolute_level_test bearingcal::model)
+
+# Hostile paths at every place a path enters the CLI, the YAML fuzz crash, main's catch-all
+# (issue 16): runs the built binary, as cli_test does.
+bearingcal_add_test(hostile_paths_test bearingcal::app_lib)
+add_dependencies(hostile_paths_test bearingcal)
+target_compile_definitions(hostile_paths_test PRIVATE BEARINGCAL_EXE="$<TARGET_FILE:bearingcal>")

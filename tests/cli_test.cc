@@ -439,12 +439,19 @@ TEST_F(CliTest, SimulateOutputDirectoryThatDoesNotExist) {
 }
 
 TEST_F(CliTest, SimulateRemovesTheSignalWhenTheSummaryCannotBeWritten) {
-  // The JSON path is a directory: the signal is written first, then removed again.
-  fs::create_directories(work_ / "taken");
+  // The JSON path cannot be created although its directory exists (/proc/self takes no new
+  // files, not even from root): the signal is written first, then removed again. (A JSON path
+  // that is a directory is refused before anything runs: hostile_paths_test.)
   const RunResult r = Run("simulate --config=" + Quote(Config("runs/cwru_131_outer_007.yaml")) +
-                          " --duration_s=0.05 --out=o.csv --json=taken");
+                          " --duration_s=0.05 --out=o.csv --json=/proc/self/s.json");
   EXPECT_EQ(r.exit_code, 4) << r;
-  EXPECT_TRUE(HasText(r.err, "cannot write 'taken'"));
+  EXPECT_TRUE(HasText(r.err, "cannot write '/proc/self/s.json'"));
+  EXPECT_TRUE(NothingWrittenBut({}));
+  fs::create_directories(work_ / "taken");
+  const RunResult t = Run("simulate --config=" + Quote(Config("runs/cwru_131_outer_007.yaml")) +
+                          " --duration_s=0.05 --out=o.csv --json=taken");
+  EXPECT_EQ(t.exit_code, 4) << t;
+  EXPECT_TRUE(HasText(t.err, "cannot write 'taken': it is a directory, not a file"));
   EXPECT_TRUE(NothingWrittenBut({"taken"}));
 }
 
