@@ -341,6 +341,27 @@ TEST_F(HostilePathsTest, DiagnoseRecord) {
   });
 }
 
+// A record's sidecar ("<file>.yaml") is found by its name: a FIFO, a device or an unreadable
+// file under that name is refused, never opened.
+TEST_F(HostilePathsTest, RecordSidecar) {
+  const std::string csv = Write("rec.csv", "time_s,accel_g\n0,0.1\n0.001,0.2\n0.002,0.1\n");
+  ASSERT_EQ(mkfifo((csv + ".yaml").c_str(), 0644), 0);
+  RunResult r = Run({"diagnose", "--record=" + csv, kBearing + Config("bearings/skf6205.yaml"),
+                     "--rpm=1772"});
+  EXPECT_FALSE(r.timed_out) << r;
+  EXPECT_EQ(r.signal, 0) << r;
+  EXPECT_EQ(r.exit_code, 2) << r;
+  EXPECT_NE(r.err.find("cannot read the sidecar of '" + csv + "'"), std::string::npos) << r;
+  EXPECT_NE(r.err.find("FIFO"), std::string::npos) << r;
+  fs::remove(csv + ".yaml");
+  fs::create_symlink("/dev/zero", csv + ".yaml");
+  r = Run({"diagnose", "--record=" + csv, kBearing + Config("bearings/skf6205.yaml"),
+           "--rpm=1772"});
+  EXPECT_FALSE(r.timed_out) << r;
+  EXPECT_EQ(r.exit_code, 2) << r;
+  EXPECT_NE(r.err.find("character device"), std::string::npos) << r;
+}
+
 TEST_F(HostilePathsTest, CalibrationConfigRecordPath) {
   int n = 0;
   ExpectAllRefused(Inputs(".mat", "MATLAB 5.0 MAT-file"), 2, [&](const std::string& p) {
