@@ -11,8 +11,8 @@
 #include <cstring>
 #include <exception>
 #include <iostream>
-#include <new>
 #include <map>
+#include <new>
 #include <set>
 #include <stdexcept>
 #include <string>
