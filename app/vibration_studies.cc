@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <filesystem>
 #include <iomanip>
 #include <sstream>
@@ -937,9 +938,17 @@ bool RunVibrationStudy(const std::string& name, const VibrationStudyOptions& opt
   std::atomic<size_t> next{0};
   auto work = [&]() {
     for (size_t i = next++; i < n; i = next++) {
-      if (!RunCondition(base, options, a, &grid.conditions[i], &resolution[i], &errors[i]) &&
-          errors[i].empty()) {
-        errors[i] = "failed";
+      // An exception must not leave a worker thread (std::terminate: an abort and a core
+      // dump); it becomes this condition's error.
+      try {
+        if (!RunCondition(base, options, a, &grid.conditions[i], &resolution[i], &errors[i]) &&
+            errors[i].empty()) {
+          errors[i] = "failed";
+        }
+      } catch (const std::exception& e) {
+        errors[i] = std::string("internal error: ") + e.what();
+      } catch (...) {
+        errors[i] = "internal error: an exception of unknown type";
       }
     }
   };
