@@ -80,8 +80,11 @@ TEST_P(FanEndOuterRace, DiagnosedOnTheFeChannelWithThe6203Geometry) {
   // against 91.44 Hz, all 5 harmonics at 29–42 dB; 295 (1776 rpm) outer_race, confidence 0.68
   // (2×BSF lines 7.7 dB weaker), BPFO×1 at 90.73 Hz against 90.37 Hz, 5 of 5 at 29–36 dB. Both
   // lines sit +0.40 % above the nominal multiple, inside the 1 % the drive-end records get.
-  // Catches: the reader or the test taking the DE channel (no BPFO of the 6203 in it), the 6205
-  // geometry (BPFO 107.4 Hz, 17 % off), a catalogue row with the wrong speed.
+  // Catches: the 6205 geometry (BPFO 107.4 Hz, 17 % off), a wrong speed, a verdict mapped to the
+  // wrong fault (tried: bpfo -> "ball" fails both). It does not tell the channels apart: the fan-
+  // end fault shows on the DE sensor too (DE data with the 6203 geometry: 5 of 5 BPFO harmonics,
+  // 31 dB; confidence 0.49 for 294, passing for 295), so recording_test checks that FE reads
+  // X<rec>_FE_time.
   const DiagnoseResult r = Diagnose(GetParam(), "protrugram", "FE", Skf6203());
   EXPECT_EQ(r.channel, "FE");
   EXPECT_EQ(r.rpm_source, "file");

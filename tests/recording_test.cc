@@ -177,6 +177,15 @@ TEST_F(RecordingTest, EverySharedRecordMatchesRecordsTsv) {
       EXPECT_EQ(ReadRecording(path, options, &other, &error), listed) << channel << ": " << error;
       if (listed) {
         EXPECT_EQ(other.samples.size(), rec.samples.size());
+        // The channel read is the one asked for: X<rec>_FE_time for FE, and its samples. The
+        // fan-end records 294 and 295 carry their fault on the FE channel, but the fault shows
+        // on the DE sensor too (diagnose_test), so a diagnosis alone would not notice a reader
+        // that returns DE data for FE.
+        const std::string variable = CwruVariablePrefix(row.at("record")) + "_" + channel + "_time";
+        EXPECT_EQ(other.variable, variable) << channel;
+        std::vector<double> direct;
+        ASSERT_TRUE(ReadMatVector(path, variable, &direct, &error)) << error;
+        EXPECT_TRUE(other.samples == direct) << channel;
       }
     }
   }
