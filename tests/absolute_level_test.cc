@@ -128,6 +128,7 @@ TEST(UnitResonator, StepResponseHasTheClosedFormDeflectionOvershootAndPeriod) {
   // ζ = 0.05), period 2π/ω_d, settling on y_st.
   // Bugs caught: c_r doubled or dropped in spring_r (overshoot 0.7292 or 1; dynamics.cc), k_r or
   // m_r mis-scaled (y_st, period), the resonator's gravity term lost (no response at all).
+  // Tried on a scratch copy: c_r doubled in spring_r fails the overshoot, its time and the period.
   for (const Resonator& r : Resonators()) {
     SCOPED_TRACE(r.wn() / (2.0 * kPi));
     const double period = 2.0 * kPi / r.wd();
@@ -167,6 +168,7 @@ TEST(UnitResonator, ImpulseResponseHasTheClosedFormPeakAndDecayRate) {
   // for ζ = 0.05); successive peaks decay as e^{−ζω_n t}.
   // Bugs caught: c_r doubled (decay rate ×2, peak −7 %), c_r applied to the pedestal's velocity
   // only or with the wrong sign (no decay or growth), k_r or m_r mis-scaled (peak, period).
+  // Tried on a scratch copy: c_r doubled fails the peak, its time, the decay rate and the period.
   const double impulse = 1e-3;  // N s
   for (const Resonator& r : Resonators()) {
     SCOPED_TRACE(r.wn() / (2.0 * kPi));
@@ -389,6 +391,8 @@ TEST(DefaultCaseLevel, RmsMatchesAnIndependentImplementation) {
   // Measured: 1.20766 against 1.20756 m/s², the samples differing by 0.05 % of the RMS (the two
   // integrate with different steps; the anti-alias filter passes up to 48 kHz). A doubled c_r
   // lowers the level by ≈ 30 %, a dropped contact damping or a K off by 10 % by several per cent.
+  // Tried on a scratch copy: c_r doubled in dynamics.cc gives 0.902 m/s² from Simulate against
+  // 1.208 m/s² here.
   EXPECT_NEAR(rms_sim, 1.2077, 0.0005 * 1.2077);
   EXPECT_NEAR(rms_sim / rms_mine, 1.0, 0.002);
   EXPECT_LT(diff, 0.005 * rms_mine);

@@ -69,10 +69,12 @@ TEST(Kinematics, EntrainmentSpeed) {
 // project (Python, math.cos(math.radians(40))): γ = (d/D) cos α = 0.157934487,
 //   BPFO = (Z/2)(1 − γ) = 5.473426,  BPFI = (Z/2)(1 + γ) = 7.526574,
 //   BSF = (D/2d)(1 − γ²) = 2.364704,  FTF = (1 − γ)/2 = 0.421033.
-// Mutations they catch (tried on a scratch copy of model/bearing.cc and app/config_loader.cc):
-//   cos α dropped in DiameterRatio          -> BPFO 5.159903, BPFI 7.840097, FTF 0.396916
+// Mutations they catch ([tried] = applied to a scratch copy, both or the file test failed):
+//   cos α dropped in DiameterRatio [tried]   -> BPFO 5.159903, BPFI 7.840097, FTF 0.396916
+//   degrees converted to radians twice, in the loader or in DiameterRatio [tried both]
+//                                            -> BPFO 5.160002
 //   cos(40) taken in radians (no deg->rad)  -> BPFO 7.393762, BPFI 5.606238, FTF 0.568751
-//   degrees converted to radians twice       -> BPFO 5.160002
+//                                              (in the loader IsValid refuses 40 rad anyway)
 //   cos² α instead of cos α                  -> BPFO 5.713599
 // Every one is off by more than 0.5 %, so a 1e-6 relative tolerance (the printed digits) is ample.
 BearingGeometry AngularContact7205Like() {

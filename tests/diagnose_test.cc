@@ -171,13 +171,14 @@ TEST_P(BallFault, NotClaimedAsARaceFaultWithConfidence) {
   const DiagnoseResult r = Diagnose(GetParam());
   // No verdict, whichever it is (ball and none included), may be confident: the leader's lines
   // are within the clear ratio (3×) of the runner-up's, and the table says so. Catches a
-  // confidence that ignores the runner-up (118 would get 0.85) and a "ball" or "none" verdict
-  // reported as certain, which the old check let through.
+  // confidence that ignores the runner-up (tried: 118 gets 0.85, 119 0.80) and a "ball" or
+  // "none" verdict reported as certain, which the old check let through.
   EXPECT_LT(r.diagnosis.confidence, 0.5) << Describe(r);
   EXPECT_NE(r.diagnosis.explanation.find("uncertain"), std::string::npos) << Describe(r);
   // The verdict follows the family whose found lines carry the most amplitude (rule 9a), or is
   // "none" when the evidence conflicts. Catches a family-to-fault mix-up (bpfo reported as
-  // "ball", the benchmark's truth here, would pass any check of the verdict alone).
+  // "ball", the benchmark's truth here, would pass any check of the verdict alone; tried: 118
+  // fails).
   const FamilyEvidence* leader = nullptr;
   for (const FamilyEvidence& e : r.diagnosis.evidence) {
     if (e.family == "ftf" || e.score < 1.0) continue;
@@ -226,7 +227,8 @@ TEST(PartlyDiagnosable, Record198IsReportedWithItsEvidence) {
   }
   // The BPFO family is found, weakly: at least two harmonics on one track, with a slip inside
   // the 1–2 % CWRU rigs show, and it leads, so the verdict is outer_race — at low confidence.
-  // Catches a lost BPFO track (the verdict turns "none" or inner_race) and an over-confident call.
+  // Catches a lost BPFO track (the verdict turns "none" or inner_race) and an over-confident call
+  // (tried: a confidence without the runner-up margin gives 0.56 and fails).
   const FamilyEvidence* e = Evidence(r, "bpfo");
   ASSERT_NE(e, nullptr);
   EXPECT_GE(e->harmonics_found, 2) << Describe(r);
@@ -270,7 +272,7 @@ TEST(Json, HasTheFieldsTheIssueNames) {
   // The values, not only the keys: each field is the diagnosis's own figure, and the fault
   // frequencies are the 6205's CWRU multiples at the file's 1796 rpm (BPFO 3.5848, BPFI 5.4152,
   // FTF 0.39828 and 2·BSF 4.7135 × 29.933 Hz). Catches a key written from the wrong member
-  // (bpfi under "bpfo", expected_hz under "found_hz"), a lost band edge or peak.
+  // (bpfi under "bpfo", expected_hz under "found_hz": tried, fails), a lost band edge or peak.
   const DiagnoseResult r = Diagnose("130");
   const double fr = 1796.0 / 60.0;
   EXPECT_NEAR(j["fault_frequencies_hz"]["bpfo"].get<double>(), 3.5848 * fr, 5e-4 * 3.5848 * fr);

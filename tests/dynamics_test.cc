@@ -99,6 +99,8 @@ TEST(StaticEquilibrium, IsAnEquilibriumOfTheDynamics) {
     // zero, so no contact damping), and the friction μQ_j acts on the pedestal along the shaft's
     // surface motion, the tangent (−sin θ_j, cos θ_j) for θ increasing with the shaft.
     // Catches: friction with the wrong sign (−μQ), applied along the normal, or μ mis-scaled.
+    // Tried on a scratch copy: the friction reversed in Derivatives and StaticContact alike
+    // (f_x = −3.04 N) fails this, the sign and the level checks; the old |f_x| window passed it.
     const double dx = pm.initial_state[kXs] - pm.initial_state[kXp];
     const double dy = pm.initial_state[kYs] - pm.initial_state[kYp];
     double fx = 0.0, fy = 0.0, friction_x = 0.0, kxx = 0.0;
@@ -154,7 +156,9 @@ TEST(StaticEquilibrium, LoadPathPitfall) {
   // monotone in Δ, solved by bisection to 1e-18 m. For c = 10 µm the free shaft sag W/k_s =
   // 6.74 µm never reaches the balls, so F = 0 exactly.
   // Catches: a clearance subtracted twice or not at all (0 → 9, 9 → 0 or 58 N), the shaft
-  // force put on the pedestal, k_p left out of the load path (58 → 70 N), K mis-scaled.
+  // force put on the pedestal, k_p left out of the load path, K mis-scaled. Tried on a scratch
+  // copy: the contact constant 10 % low in PrepareModel gives 56.72 and 8.82 N, inside the old
+  // ±3 N, and fails here.
   auto solve = [&](double c) {
     BallKinematics kin(s, 0.0);
     KinematicFrame f;
