@@ -13,6 +13,7 @@
 #include <sstream>
 #include <thread>
 
+#include "calibrate/features.h"
 #include "ceres/ceres.h"
 #include "ceres/jet.h"
 #include "model/bearing.h"

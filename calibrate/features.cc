@@ -1,4 +1,5 @@
-// Measured and simulated features (calibrate/calibration.h): SES line levels and band shape.
+// Measured and simulated features (calibrate/calibration.h; the steps in calibrate/features.h):
+// SES line levels and band shape.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -6,14 +7,12 @@
 #include <sstream>
 #include <type_traits>
 
-#include "calibrate/calibration.h"
+#include "calibrate/features.h"
 #include "ceres/jet.h"
 #include "signal/quality.h"
 
 namespace bearingcal {
 namespace {
-
-constexpr double kTinyPower = 1e-30;  // (m/s²)²: keeps log10 finite for an empty band
 
 bool Fail(const std::string& message, std::string* error) {
   if (error != nullptr) *error = message;
@@ -25,6 +24,10 @@ std::string Num(double v) {
   s << std::setprecision(6) << v;
   return s.str();
 }
+
+}  // namespace
+
+namespace features {
 
 template <typename T>
 T Db(const T& power) {
@@ -134,7 +137,28 @@ double TrackFundamental(const EnvelopeSpectrum<double>& ses, double nominal_hz, 
   return best_hz;
 }
 
-}  // namespace
+template double Db<double>(const double&);
+template ceres::Jet<double, 8> Db<ceres::Jet<double, 8>>(const ceres::Jet<double, 8>&);
+template double LinePower<double>(const EnvelopeSpectrum<double>&, double, double);
+template ceres::Jet<double, 8> LinePower<ceres::Jet<double, 8>>(
+    const EnvelopeSpectrum<ceres::Jet<double, 8>>&, double, double);
+template bool SegmentPowers<double>(const std::vector<double>&, double, const EnvelopeOptions&,
+                                    const std::vector<double>&, const FeatureOptions&, double,
+                                    std::vector<double>*, std::vector<double>*, std::string*);
+template bool SegmentPowers<ceres::Jet<double, 8>>(
+    const std::vector<ceres::Jet<double, 8>>&, double, const EnvelopeOptions&,
+    const std::vector<double>&, const FeatureOptions&, double,
+    std::vector<ceres::Jet<double, 8>>*, std::vector<double>*, std::string*);
+template std::vector<double> PowersToFeatures<double>(const std::vector<double>&,
+                                                      const std::vector<double>&, int);
+template std::vector<ceres::Jet<double, 8>> PowersToFeatures<ceres::Jet<double, 8>>(
+    const std::vector<ceres::Jet<double, 8>>&, const std::vector<double>&, int);
+
+}  // namespace features
+
+using features::PowersToFeatures;
+using features::SegmentPowers;
+using features::TrackFundamental;
 
 bool FeatureOptions::IsValid(std::string* error) const {
   std::ostringstream m;

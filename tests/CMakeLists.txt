@@ -62,6 +62,9 @@ target_link_libraries(bearing_test PRIVATE bearingcal::app_lib)  # LoadBearingFi
 # Closed-form checks of the absolute response level (issue 16).
 bearingcal_add_test(absolute_level_test bearingcal::model)
 
+# The calibration features against closed forms, and one converged fit of a real record (issue 16).
+bearingcal_add_test(features_test bearingcal::calibrate)
+
 # Hostile paths at every place a path enters the CLI, the YAML fuzz crash, main's catch-all
 # (issue 16): runs the built binary, as cli_test does.
 bearingcal_add_test(hostile_paths_test bearingcal::app_lib)

@@ -1,0 +1,82 @@
+// The calibration's feature arithmetic (calibrate/features.cc), exposed so that it can be tested on
+// its own: the same code builds the measured and the simulated features, so a symmetric bug (a
+// wrong harmonic, bin or level) cancels in every twin fit and only a test against closed forms
+// catches it (tests/features_test.cc).
+//
+// The public entry points, FeatureOptions, MeasuredFeatures, MeasureFeatures and
+// SimulatedFeatures, are declared in calibrate/calibration.h (included here); what follows are the
+// steps they are made of. Definitions and the explicit instantiations for double and
+// ceres::Jet<double, 8> are in features.cc.
+#ifndef BEARINGCAL_CALIBRATE_FEATURES_H_
+#define BEARINGCAL_CALIBRATE_FEATURES_H_
+
+#include <string>
+#include <vector>
+
+#include "calibrate/calibration.h"
+#include "ceres/jet_fwd.h"
+#include "signal/envelope.h"
+
+namespace bearingcal {
+namespace features {
+
+// (m/s²)²: added before log10 so that an empty band reads a finite level.
+inline constexpr double kTinyPower = 1e-30;
+
+// 10 log10(power + kTinyPower): a level in dB re 1 (m/s²)².
+template <typename T>
+T Db(const T& power);
+
+// Power of the main lobe of the line at `hz` in `ses`: Σ a_k² over the bins k ≥ 1 with
+// |k δ − hz| ≤ half_width_bins·δ (δ = ses.resolution_hz), within the spectrum. A line of
+// amplitude b on a bin of a Hann-windowed SES reads 1.5 b² (bins k, k ± 1 at b, b/2, b/2).
+template <typename T>
+T LinePower(const EnvelopeSpectrum<T>& ses, double hz, double half_width_bins);
+
+// The SES floor near `hz`, as the power a line window of (2⌊w⌋ + 1) bins holds there: the median
+// (the upper one of an even count) of a_k² over the bins within max(8, ⌈10 Hz/δ⌉) of the bin
+// nearest `hz`, leaving out those within ⌈w⌉ + 1 of it, times 2⌊w⌋ + 1. 0 if no bin is left.
+double FloorPower(const EnvelopeSpectrum<double>& ses, double hz, double half_width_bins);
+
+// Raw powers of one segment `x`: P_n = LinePower at n·fault_hz, n = 1 … options.harmonics, in the
+// SES of `envelope`; then, for each sub-band (shape_edges_hz: lo, hi, lo, hi, …), the
+// fundamental's LinePower in the SES of that sub-band (max_frequency_hz = min(fs/2, 2 fault_hz)).
+// With `floors` (T = double only), also FloorPower under each. False with the envelope's message.
+template <typename T>
+bool SegmentPowers(const std::vector<T>& x, double fs_hz, const EnvelopeOptions& envelope,
+                   const std::vector<double>& shape_edges_hz, const FeatureOptions& options,
+                   double fault_hz, std::vector<T>* powers, std::vector<double>* floors,
+                   std::string* error);
+
+// Features from powers: Db(p_i + floor_i) for every i, then the entries from index K on (the
+// shape levels) minus their mean. `floor` must be as long as `p`.
+template <typename T>
+std::vector<T> PowersToFeatures(const std::vector<T>& p, const std::vector<double>& floor, int K);
+
+// The fundamental f in nominal_hz·[1 − slip, 1 + slip] (steps of δ/(4 harmonics)) that maximises
+// Σ_{n=1…harmonics} a(n f), a interpolated linearly between bins.
+double TrackFundamental(const EnvelopeSpectrum<double>& ses, double nominal_hz, int harmonics,
+                        double slip);
+
+extern template double Db<double>(const double&);
+extern template ceres::Jet<double, 8> Db<ceres::Jet<double, 8>>(const ceres::Jet<double, 8>&);
+extern template double LinePower<double>(const EnvelopeSpectrum<double>&, double, double);
+extern template ceres::Jet<double, 8> LinePower<ceres::Jet<double, 8>>(
+    const EnvelopeSpectrum<ceres::Jet<double, 8>>&, double, double);
+extern template bool SegmentPowers<double>(const std::vector<double>&, double,
+                                           const EnvelopeOptions&, const std::vector<double>&,
+                                           const FeatureOptions&, double, std::vector<double>*,
+                                           std::vector<double>*, std::string*);
+extern template bool SegmentPowers<ceres::Jet<double, 8>>(
+    const std::vector<ceres::Jet<double, 8>>&, double, const EnvelopeOptions&,
+    const std::vector<double>&, const FeatureOptions&, double,
+    std::vector<ceres::Jet<double, 8>>*, std::vector<double>*, std::string*);
+extern template std::vector<double> PowersToFeatures<double>(const std::vector<double>&,
+                                                             const std::vector<double>&, int);
+extern template std::vector<ceres::Jet<double, 8>> PowersToFeatures<ceres::Jet<double, 8>>(
+    const std::vector<ceres::Jet<double, 8>>&, const std::vector<double>&, int);
+
+}  // namespace features
+}  // namespace bearingcal
+
+#endif  // BEARINGCAL_CALIBRATE_FEATURES_H_
