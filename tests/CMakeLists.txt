@@ -64,6 +64,7 @@ bearingcal_add_test(absolute_level_test bearingcal::model)
 
 # The calibration features against closed forms, and one converged fit of a real record (issue 16).
 bearingcal_add_test(features_test bearingcal::calibrate)
+bearingcal_add_test(calibrate_real_test bearingcal::app_lib)
 
 # Hostile paths at every place a path enters the CLI, the YAML fuzz crash, main's catch-all
 # (issue 16): runs the built binary, as cli_test does.
