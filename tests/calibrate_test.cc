@@ -151,7 +151,10 @@ class TwinFixture : public ::testing::Test {
 TEST_F(TwinFixture, FeaturesAtTheTruthMatchTheMeasuredOnesWithinTheirNoise) {
   const MeasuredFeatures& m = record_.features;
   EXPECT_EQ(m.segments, 8);
-  EXPECT_NEAR(m.tracked_fault_hz, m.nominal_fault_hz, 0.002 * m.nominal_fault_hz);
+  // The model's fault frequency has no mean slip (only jitter): the tracking finds it to its
+  // step, δ/(4K) = 0.25 Hz/20 on the 4 s record, and the linear interpolation between bins
+  // (measured: 0.008 Hz off). Two steps.
+  EXPECT_NEAR(m.tracked_fault_hz, m.nominal_fault_hz, 2 * 0.25 / (4 * 5));
   EXPECT_LE(m.band.lo_hz, 3000.0 + 1500.0);  // near the resonance, above the fault harmonics
   EXPECT_GE(m.band.lo_hz, 6 * m.nominal_fault_hz);
   std::vector<double> r;
@@ -161,12 +164,15 @@ TEST_F(TwinFixture, FeaturesAtTheTruthMatchTheMeasuredOnesWithinTheirNoise) {
   ASSERT_EQ(r.size(), 13u);  // 5 line levels + 8 shape levels
   double chi2 = 0;
   for (double v : r) chi2 += v * v;
-  EXPECT_LT(chi2, 4.0 * r.size()) << "whitened residuals at the truth are not at the noise level";
-  // 20 % off in frequency is far outside the noise.
+  // At the truth the residuals are noise: whitened by the right σ their χ² over 13 residuals
+  // stays below χ²_13's 95 % quantile, 22.4 (measured: 1.8; σ is conservative there, as the
+  // coverage test's 20/20 says).
+  EXPECT_LT(chi2, 22.4) << "whitened residuals at the truth are not at the noise level";
+  // 20 % off in frequency is far outside the noise: an RMS residual beyond 10 σ (measured: 38 σ).
   ASSERT_TRUE(EvaluateRecord(record_, truth_, features_, {3600.0, 0.05}, &r, nullptr, &error));
   double off = 0;
   for (double v : r) off += v * v;
-  EXPECT_GT(off, 50.0 * chi2);
+  EXPECT_GT(off, 100.0 * r.size());
 }
 
 TEST_F(TwinFixture, AutodiffJacobianMatchesCentralDifferences) {
@@ -249,7 +255,9 @@ TEST_F(TwinFixture, NaNEvaluationsAreRejectedCountedAndReported) {
   }
   EXPECT_GT(scan_failed, 0);
   EXPECT_TRUE(result.converged) << result.termination;
-  EXPECT_NEAR(result.parameters[0].value / 3000.0, 1.0, 0.05);
+  // The twin's estimate scatters about the truth by its σ (the coverage test): within 3 σ
+  // (12 Hz; measured 1.6 Hz off, the same optimum as without the NaNs).
+  EXPECT_NEAR(result.parameters[0].value, 3000.0, 3 * result.parameters[0].std_error);
   bool warned = false;
   for (const std::string& w : result.uncertainty.warnings) {
     warned = warned || w.find("model evaluations failed and were rejected") != std::string::npos;
@@ -287,7 +295,8 @@ TEST_F(TwinFixture, StartsWhereTheModelBreaksDownAreSkipped) {
   }
   EXPECT_TRUE(validity) << (result.failure_messages.empty() ? "" : result.failure_messages[0]);
   EXPECT_TRUE(std::isfinite(result.cost_final));
-  EXPECT_NEAR(result.parameters[0].value / 3000.0, 1.0, 0.05);
+  EXPECT_NEAR(result.parameters[0].value, 3000.0, 3 * result.parameters[0].std_error);
+  EXPECT_NEAR(result.parameters[1].value, 0.05, 3 * result.parameters[1].std_error);
 }
 
 // A dropout (a run of zeros) and a clipped stretch in a record: their segments are left out,
@@ -320,8 +329,8 @@ TEST_F(TwinFixture, DropoutAndClippedSegmentsAreLeftOut) {
   CalibrationResult result;
   ASSERT_TRUE(Calibrate({record}, ThirtyPercentOff(), features_, OneRun(), &result, &error)) << error;
   EXPECT_TRUE(result.converged) << result.termination;
-  EXPECT_NEAR(result.parameters[0].value / 3000.0, 1.0, 0.05);
-  EXPECT_NEAR(result.parameters[1].value / 0.05, 1.0, 0.25);
+  EXPECT_NEAR(result.parameters[0].value, 3000.0, 3 * result.parameters[0].std_error);
+  EXPECT_NEAR(result.parameters[1].value, 0.05, 3 * result.parameters[1].std_error);
   bool warned = false;
   for (const std::string& w : result.uncertainty.warnings) {
     warned = warned || w.find("2 of 8 segments left out") != std::string::npos;
@@ -385,12 +394,14 @@ TEST_F(TwinFixture, FitRecoversTheTruthFromThirtyPercentOff) {
   const double truth[] = {3000.0, 0.05};
   for (int i = 0; i < 2; ++i) {
     const ParameterEstimate& e = result.parameters[i];
-    EXPECT_NEAR(e.value / truth[i], 1.0, 0.05) << e.spec.name;
+    EXPECT_NEAR(e.value, truth[i], 3 * e.std_error) << e.spec.name;  // measured: 0.4 σ, 0.1 σ
     EXPECT_LE(e.ci95_low, truth[i]) << e.spec.name;
     EXPECT_GE(e.ci95_high, truth[i]) << e.spec.name;
     EXPECT_GT(e.std_error, 0.0) << e.spec.name;
   }
-  EXPECT_LT(result.cost_final, 0.01 * result.cost_initial);
+  // At the optimum the residuals are noise: χ² = 2·cost below χ²_11's 99 % quantile, 24.7
+  // (measured: 1.7, from 2·10170 at the start).
+  EXPECT_LT(2.0 * result.cost_final, 24.7);
   // Ceres' covariance (DENSE_SVD, null_space_rank 0) and our SVD of the same Jacobian agree.
   ASSERT_TRUE(result.uncertainty.covariance_ok) << result.uncertainty.covariance_message;
   ASSERT_EQ(result.uncertainty.parameters.size(), 2u);
@@ -412,7 +423,9 @@ TEST_F(TwinFixture, FitRecoversTheTruthFromThirtyPercentOff) {
   }
   EXPECT_GT(std::abs(fit.attribution_db[0][0]), std::abs(fit.attribution_db[1][0]));
   ASSERT_EQ(result.records.size(), 1u);
-  EXPECT_LT(result.records[0].gap_rms_calibrated_db, 1.0);
+  // The fitted lines sit within their σ (0.25–0.7 dB; χ² ≈ 1.7 for 13 residuals): measured gap
+  // 0.03 dB.
+  EXPECT_LT(result.records[0].gap_rms_calibrated_db, 0.25);
 }
 
 TEST_F(TwinFixture, SegmentBootstrapSpreadIsBesideTheLinearisedError) {
@@ -424,14 +437,25 @@ TEST_F(TwinFixture, SegmentBootstrapSpreadIsBesideTheLinearisedError) {
   std::string error;
   ASSERT_TRUE(Calibrate({record_}, start, features_, so, &a, &error)) << error;
   ASSERT_EQ(a.bootstrap_values.size(), 8u);
+  // What the ratio bootstrap/linearised must be. Each feature's σ is s·√(1 + 1/S) (the measured
+  // mean's error s/√S and the simulated segment's own scatter s), the bootstrap resamples only
+  // the measured segments, whose mean scatters by s/√S·√((S − 1)/S) under resampling. So the
+  // bootstrap standard deviation is 1/√(S + 1)·√((S − 1)/S) = 0.31 of the linearised error
+  // (S = 8), lower where floor_db raises a feature's σ above s·√(1 + 1/S). From B = 8 refits the
+  // sample standard deviation is that times √(χ²_7/7), within [0.49, 1.51] at 95 %: the ratio
+  // lies in [0.15, 0.47]; measured 0.37 (f_r) and 0.20 (ζ_r). The window is that with a margin,
+  // [0.4, 1.6]·1/√(S + 1): a linearised error 2× off, either way, fails it for one of the two
+  // parameters at least (the old window, 0.05–3·σ, let a 20× error pass).
+  const double S = static_cast<double>(record_.features.segments);
+  ASSERT_EQ(S, 8.0);
   for (const ParameterEstimate& e : a.parameters) {
-    EXPECT_GT(e.bootstrap_std, 0.0) << e.spec.name;
-    // Same order of magnitude as the linearised error (the σ of each feature includes the
-    // simulated segment's scatter, the bootstrap only the measured segments').
-    EXPECT_LT(e.bootstrap_std, 3.0 * e.std_error) << e.spec.name;
-    EXPECT_GT(e.bootstrap_std, 0.05 * e.std_error) << e.spec.name;
-    EXPECT_LE(e.bootstrap_low, e.value * 1.02) << e.spec.name;
-    EXPECT_GE(e.bootstrap_high, e.value * 0.98) << e.spec.name;
+    const double ratio = e.bootstrap_std / e.std_error;
+    EXPECT_GT(ratio, 0.4 / std::sqrt(S + 1.0)) << e.spec.name;
+    EXPECT_LT(ratio, 1.6 / std::sqrt(S + 1.0)) << e.spec.name;
+    // The 2.5–97.5 % percentiles of 8 refits are about their extremes: the optimum lies outside
+    // them with a probability of about 2·2⁻⁸.
+    EXPECT_LE(e.bootstrap_low, e.value) << e.spec.name;
+    EXPECT_GE(e.bootstrap_high, e.value) << e.spec.name;
   }
   // Seeded: the same numbers again, whatever the threads (and a profile of ζ_r on the way).
   so.profile = {"resonator_damping_ratio"};
@@ -439,15 +463,18 @@ TEST_F(TwinFixture, SegmentBootstrapSpreadIsBesideTheLinearisedError) {
   so.num_threads = 1;
   ASSERT_TRUE(Calibrate({record_}, start, features_, so, &b, &error)) << error;
   EXPECT_EQ(a.bootstrap_values, b.bootstrap_values);
-  // Near a quadratic optimum the profile interval is the linearised one.
+  // Near a quadratic optimum the profile interval is the linearised one, up to how the profile
+  // finds its ends: 7 points over ±4 σ lie 1.33 σ apart, and interpolating the cost linearly
+  // between the two about 1.96 σ puts the end up to 0.11 σ (3 % of the 3.92 σ width) inside.
+  // Measured: 2.4 % and 3.3 %.
   ASSERT_EQ(b.profiles.size(), 1u);
   const ProfileLikelihood& pl = b.profiles[0];
   EXPECT_FALSE(pl.low_open);
   EXPECT_FALSE(pl.high_open);
   const ParameterEstimate& z = b.parameters[1];
   const double width = z.ci95_high - z.ci95_low;
-  EXPECT_NEAR(pl.low, z.ci95_low, 0.15 * width);
-  EXPECT_NEAR(pl.high, z.ci95_high, 0.15 * width);
+  EXPECT_NEAR(pl.low, z.ci95_low, 0.05 * width);
+  EXPECT_NEAR(pl.high, z.ci95_high, 0.05 * width);
 }
 
 TEST_F(TwinFixture, StiffnessAndMassOfTheResonatorAreNamedAsTheWeakDirection) {
@@ -495,12 +522,19 @@ TEST_F(TwinFixture, EstimatedNoiseScalesTheErrorsByTheReducedChi2) {
 TEST_F(TwinFixture, CentralDifferencesReachTheSameFit) {
   const std::vector<FreeParameter> start = ThirtyPercentOff();
   SolveOptions so = OneRun();
-  so.autodiff = false;
-  CalibrationResult result;
+  CalibrationResult autodiff, result;
   std::string error;
+  ASSERT_TRUE(Calibrate({record_}, start, features_, so, &autodiff, &error)) << error;
+  so.autodiff = false;
   ASSERT_TRUE(Calibrate({record_}, start, features_, so, &result, &error)) << error;
-  EXPECT_NEAR(result.parameters[0].value / 3000.0, 1.0, 0.05);
-  EXPECT_NEAR(result.parameters[1].value / 0.05, 1.0, 0.1);
+  // Both minimise the same cost; only the derivatives differ: the same optimum, to far below its
+  // σ (measured: 1e-5 σ), not just near the truth.
+  EXPECT_TRUE(result.converged) << result.termination;
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_NEAR(result.parameters[i].value, autodiff.parameters[i].value,
+                0.01 * autodiff.parameters[i].std_error)
+        << result.parameters[i].spec.name;
+  }
 }
 
 TEST_F(TwinFixture, AFamilyTheRecordCannotShowIsRefused) {

@@ -59,13 +59,18 @@ TEST(UncertaintyTest, StraightLineStandardErrorsMatchTheClosedForm) {
   std::string error;
   ASSERT_TRUE(AnalyzeUncertainty(free, z, z, jac, res, UncertaintyOptions(), &u, &error)) << error;
   ASSERT_TRUE(u.covariance_ok) << u.covariance_message;
-  EXPECT_NEAR(u.parameters[1].std_error, sigma / std::sqrt(Sxx), 0.01 * sigma / std::sqrt(Sxx));
+  // The covariance is (JᵀJ)⁻¹ of this J, which the closed form is: equal to rounding (1e-9, not
+  // 1 %: a factor like √(1 + 1/N) = 1.025 or a bias in the SVD's cut-off must fail).
+  EXPECT_NEAR(u.parameters[1].std_error, sigma / std::sqrt(Sxx), 1e-9 * sigma / std::sqrt(Sxx));
   const double sa = sigma * std::sqrt(sxx / (N * Sxx));
-  EXPECT_NEAR(u.parameters[0].std_error, sa, 0.01 * sa);
+  EXPECT_NEAR(u.parameters[0].std_error, sa, 1e-9 * sa);
   const double rho = -xbar / std::sqrt(sxx / N);  // cov/(σ_a σ_b)
   EXPECT_NEAR(u.correlation[0][1], rho, 1e-9);
   EXPECT_NEAR(u.parameters[1].ci95_high - u.parameters[1].value,
               1.959964 * sigma / std::sqrt(Sxx), 1e-9);
+  EXPECT_NEAR(u.parameters[1].value - u.parameters[1].ci95_low,
+              1.959964 * sigma / std::sqrt(Sxx), 1e-9);
+  EXPECT_NEAR(u.parameters[0].ci95_high - u.parameters[0].ci95_low, 2 * 1.959964 * sa, 1e-9);
   EXPECT_EQ(u.m, N);
   EXPECT_EQ(u.dof, N - 2);
   double chi2 = 0;
