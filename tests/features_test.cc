@@ -11,6 +11,14 @@
 // h f_0 (signal/envelope.h, "Scaling"), and with the Hann window A_h/2 at each neighbour, zero
 // elsewhere, so the line power of harmonic h (a 2-bin half-width window) is exactly
 // 1.5·A_h² (Hann's equivalent noise bandwidth, 1.5 bins).
+//
+// Each "Catches" below names one-line mutations of calibrate/features.cc that were applied (to a
+// copy compiled with the library's flags and linked in its place) and fail the test: harmonic
+// n + 1, the window a bin up, bin 0 counted, a for a², 20 log10, the floor's factor 2w, guard,
+// reach, centre and a for a², the shape's mean over all features or over J − 1, σ without
+// √(1 + 1/S), without floor_db, or with the variance over S, the sub-band line at 2 f, its SES
+// cut at f, its centres over J, its width 2 f, the simulated side without the measured floor, a
+// tracking step of δ.
 #include "calibrate/features.h"
 
 #include <algorithm>
@@ -77,8 +85,8 @@ EnvelopeSpectrum<double> Spectrum(double resolution_hz, std::vector<double> ampl
   return s;
 }
 
-// Catches: a line window one bin off (⌈hz/δ − w⌉ ± 1, ⌊hz/δ + w⌋ ± 1, lround for the off-bin
-// case), amplitudes summed instead of their squares, bin 0 (the mean) counted.
+// Catches: a line window one bin off (⌈hz/δ − w⌉ ± 1, ⌊hz/δ + w⌋ ± 1), amplitudes summed instead
+// of their squares, bin 0 (the mean) counted.
 TEST(LinePowerTest, SumsTheSquaredAmplitudesWithinTheWindowAndNothingElse) {
   std::vector<double> a(400, 0.0);
   a[199] = 0.5, a[200] = 1.0, a[201] = 0.5;  // a Hann main lobe at bin 200 (100 Hz at δ = 0.5)
