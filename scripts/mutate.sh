@@ -70,7 +70,12 @@ done
 case "$mdir" in
   "$root"|"$root"/*) die "MUTATE_DIR=$mdir lies inside the source tree $root; use a scratch folder" ;;
 esac
+[[ "$jobs" =~ ^[1-9][0-9]*$ ]] || die "MUTATE_JOBS=$jobs: must be a positive integer"
+[[ "$timeout_s" =~ ^[1-9][0-9]*$ ]] || die "MUTATE_TIMEOUT=$timeout_s: must be a positive number of seconds"
 mkdir -p "$mdir" "$logs"
+# One run per scratch folder at a time.
+exec 9>"$mdir/lock"
+flock -n 9 || die "another mutate.sh is running in $mdir (or set MUTATE_DIR)"
 
 # The list parser, the exact-once replacement and the tree sync, in Python (exact substring
 # counting without regex or shell quoting pitfalls).
@@ -229,8 +234,14 @@ export CCACHE_BASEDIR="$src"
 start=$(date +%s)
 if [[ ! -f "$bd/CMakeCache.txt" ]]; then
   echo "mutate: configuring $bd"
+  launcher=()
+  if command -v ccache >/dev/null; then
+    launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+  else
+    echo "mutate: warning: no ccache; every mutation and every restore recompiles its file" >&2
+  fi
   nice -n 10 cmake -S "$src" -B "$bd" -DCMAKE_BUILD_TYPE=Release \
-    -DCMAKE_CXX_COMPILER_LAUNCHER=ccache -DBEARINGCAL_BUILD_BENCHMARKS=OFF \
+    "${launcher[@]}" -DBEARINGCAL_BUILD_BENCHMARKS=OFF \
     -DBEARINGCAL_FUZZ=OFF >"$logs/configure.log" 2>&1 || {
       tail -30 "$logs/configure.log" >&2; die "configure failed (log: $logs/configure.log)"; }
 fi
