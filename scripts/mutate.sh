@@ -272,11 +272,11 @@ run_test() {
   name="${spec%%:*}"
   filter=""
   [[ "$spec" == *:* ]] && filter="${spec#*:}"
-  args=(--gtest_fail_fast --gtest_brief=1)
+  args=(--gtest_fail_fast)
   [[ -n "$filter" ]] && args+=(--gtest_filter="$filter")
   local rc=0
   (cd "$bd/tests" && BEARINGCAL_SOURCE_DIR="$src" BEARINGCAL_DATA_DIR="$data_dir" \
-     nice -n 10 timeout --kill-after=10 "$timeout_s" "./$name" "${args[@]}") </dev/null >"$log" 2>&1 || rc=$?
+     nice -n 10 timeout --kill-after=10 "$timeout_s" stdbuf -oL -eL "./$name" "${args[@]}") </dev/null >"$log" 2>&1 || rc=$?
   # A filter that matches nothing passes vacuously: treat it as a broken list entry.
   if [[ $rc -eq 0 ]] && grep -q "^\[  PASSED  \] 0 tests" "$log"; then return 3; fi
   [[ $rc -eq 0 ]] && return 0
@@ -359,7 +359,11 @@ while IFS=$'\x1f' read -r -u 3 id file tests why; do
         elif [[ $rc -ne 0 ]]; then
           first=$(grep -m1 -oE '^\[  FAILED  \] [A-Za-z0-9_/.]+' "$logs/$id.$(safe "${t%%:*}").log" |
                   sed 's/^\[  FAILED  \] //' || true)
-          verdict="killed"; detail="${t%%:*}: ${first:-crashed}"; break
+          if [[ -z "$first" ]]; then
+            first="crashed in $(grep -oE '^\[ RUN      \] [A-Za-z0-9_/.]+' "$logs/$id.$(safe "${t%%:*}").log" |
+                                tail -1 | sed 's/^\[ RUN      \] //')"
+          fi
+          verdict="killed"; detail="${t%%:*}: $first"; break
         fi
       done
     fi
