@@ -124,15 +124,8 @@ struct MatVarFreer {
 };
 using MatVar = std::unique_ptr<matvar_t, MatVarFreer>;
 
-struct FileCloser {
-  void operator()(FILE* file) const {
-    if (file != nullptr) std::fclose(file);
-  }
-};
-using File = std::unique_ptr<FILE, FileCloser>;
-
 // ---------------------------------------------------------------------------------------------
-// Level 5 structure check: every top-level data element must lie inside the file.
+// Decoding Level 5 tags.
 
 uint32_t DecodeU32(const unsigned char* bytes, bool big_endian) {
   if (big_endian) {
@@ -141,11 +134,6 @@ uint32_t DecodeU32(const unsigned char* bytes, bool big_endian) {
   }
   return (uint32_t{bytes[3]} << 24) | (uint32_t{bytes[2]} << 16) | (uint32_t{bytes[1]} << 8) |
          uint32_t{bytes[0]};
-}
-
-bool ReadAt(FILE* file, uint64_t offset, size_t size, unsigned char* buffer) {
-  if (fseeko(file, static_cast<off_t>(offset), SEEK_SET) != 0) return false;
-  return std::fread(buffer, 1, size, file) == size;
 }
 
 // The name of an uncompressed miMATRIX element from the first bytes of its data (after its tag):
@@ -175,97 +163,6 @@ std::string Mat5ElementName(const unsigned char* data, size_t size, bool big_end
   return name;
 }
 
-// Checks the start of a miMATRIX element's data — its array-flags, dimensions and name
-// subelements — against the element's size, so that matio never allocates from a damaged length
-// (a dimensions tag claiming 4 GiB in a 4 KiB file, or dimensions whose product no data could
-// fill). `data` holds the first `available` bytes of the element's `element_bytes`.
-bool CheckMat5Matrix(const unsigned char* data, size_t available, uint64_t element_bytes,
-                     bool big_endian, std::string* problem) {
-  if (element_bytes == 0) return true;  // an empty element (MATLAB writes them for [] in cells)
-  if (available < 16 || element_bytes < 16) {
-    *problem = "it is too short for its array flags";
-    return false;
-  }
-  if (DecodeU32(data, big_endian) != 6 || DecodeU32(data + 4, big_endian) != 8) {
-    *problem = "its array flags are damaged (not an 8-byte miUINT32 subelement)";
-    return false;
-  }
-  const uint32_t class_id = DecodeU32(data + 8, big_endian) & 0xFF;
-  if (available < 24 || element_bytes < 24) {
-    *problem = "it is too short for its dimensions";
-    return false;
-  }
-  const uint32_t tag = DecodeU32(data + 16, big_endian);
-  const bool small = (tag >> 16) != 0;
-  const uint32_t type = small ? (tag & 0xFFFF) : tag;
-  const uint64_t dims_bytes = small ? (tag >> 16) : DecodeU32(data + 20, big_endian);
-  const uint64_t dims_start = small ? 20 : 24;
-  if (type != 5 || dims_bytes < 8 || dims_bytes % 4 != 0 ||
-      dims_start + dims_bytes > element_bytes) {
-    *problem = "its dimensions subelement is damaged (" + std::to_string(dims_bytes) +
-               " bytes of type " + std::to_string(type) + " in a " +
-               std::to_string(element_bytes) + "-byte variable)";
-    return false;
-  }
-  if (dims_start + dims_bytes > available) {
-    *problem = "it has more than " + std::to_string((available - dims_start) / 4) + " dimensions";
-    return false;
-  }
-  uint64_t elements = 1;
-  for (uint64_t k = 0; k < dims_bytes / 4; ++k) {
-    const uint32_t d = DecodeU32(data + dims_start + 4 * k, big_endian);
-    if (d > static_cast<uint32_t>(std::numeric_limits<int32_t>::max())) {
-      *problem = "it has a negative dimension";
-      return false;
-    }
-    elements = d == 0 ? 0 : (elements > (uint64_t{1} << 40) / d ? (uint64_t{1} << 40) : elements * d);
-  }
-  // The name: small format (≤ 4 bytes in the tag) or miINT8 with its length inside the element.
-  const uint64_t name_tag = dims_start + (dims_bytes + 7) / 8 * 8;
-  if (name_tag + 8 > element_bytes) {
-    *problem = "it is too short for its name";
-    return false;
-  }
-  if (name_tag + 8 <= available) {
-    const uint32_t ntag = DecodeU32(data + name_tag, big_endian);
-    const bool nsmall = (ntag >> 16) != 0;
-    const uint64_t nbytes = nsmall ? (ntag >> 16) : DecodeU32(data + name_tag + 4, big_endian);
-    const uint32_t ntype = nsmall ? (ntag & 0xFFFF) : ntag;
-    if ((ntype != 1 && ntype != 2) || (nsmall && nbytes > 4) ||
-        (!nsmall && name_tag + 8 + nbytes > element_bytes)) {
-      *problem = "its name subelement is damaged (" + std::to_string(nbytes) + " bytes of type " +
-                 std::to_string(ntype) + " in a " + std::to_string(element_bytes) +
-                 "-byte variable)";
-      return false;
-    }
-  }
-  // Numeric and char arrays store at least one byte per element (sparse arrays store less and
-  // are not read as data; cells and structs hold further elements).
-  const bool dense = class_id == 4 || (class_id >= 6 && class_id <= 15);
-  if (dense && elements > element_bytes) {
-    *problem = "its dimensions claim " + std::to_string(elements) +
-               " elements, more than its " + std::to_string(element_bytes) + " bytes can hold";
-    return false;
-  }
-  return true;
-}
-
-// Inflates the first bytes of a miCOMPRESSED element's data into `out` (at most out_size bytes).
-// Returns the number of bytes obtained (0 if the stream is damaged from the start).
-size_t InflateStart(const unsigned char* in, size_t in_size, unsigned char* out, size_t out_size) {
-  z_stream z;
-  std::memset(&z, 0, sizeof z);
-  if (inflateInit(&z) != Z_OK) return 0;
-  z.next_in = const_cast<unsigned char*>(in);
-  z.avail_in = static_cast<uInt>(in_size);
-  z.next_out = out;
-  z.avail_out = static_cast<uInt>(out_size);
-  const int rc = inflate(&z, Z_SYNC_FLUSH);
-  const size_t got = out_size - z.avail_out;
-  inflateEnd(&z);
-  return rc == Z_OK || rc == Z_STREAM_END || rc == Z_BUF_ERROR ? got : 0;
-}
-
 std::string Ordinal(size_t n) {
   const size_t mod100 = n % 100;
   const char* suffix = "th";
@@ -277,22 +174,360 @@ std::string Ordinal(size_t n) {
   return std::to_string(n) + suffix;
 }
 
-// Walks the top-level data elements of a Level 5 file. On success *num_elements is the number of
-// variables stored. On failure *problem says what is wrong (without naming the file).
+// ---------------------------------------------------------------------------------------------
+// The whole-structure check (docs/errors.md, "Resource limits").
+//
+// matio trusts the sizes a file states: it mallocs a name, a dimensions array or a data buffer of
+// the stated length and, when the file ends sooner, zero-fills the rest (1.5.23's read helper
+// memsets the whole buffer after a short fread). A 52-byte file that states a 512 MiB name thus
+// costs 512 MiB and 1.5 s. So nothing reaches matio before every length in it has been checked
+// against the bytes that hold it: Level 5 variables recursively, down to every cell and field;
+// Level 4 files matio never sees at all (ParseMat4 and ReadMat4 below read them).
+
+// Limits of the check; a file beyond them is refused with a message that names the limit.
+constexpr size_t kMaxMatNodes = 4096;   // variables, cells and fields in one file, all levels
+constexpr int kMaxMatDepth = 16;        // nesting of cells and structs
+constexpr uint64_t kMaxInflation = 8;   // a compressed variable inflates to ≤ 8× its bytes + 4 KiB
+
+// Bytes of an element, read at absolute offsets that never decrease between calls that matter
+// (the walk goes forward), from the file or from a compressed element's inflated stream.
+class ByteSource {
+ public:
+  virtual ~ByteSource() = default;
+  virtual bool Read(uint64_t offset, size_t size, unsigned char* out) = 0;
+};
+
+bool PreadAll(int fd, uint64_t offset, size_t size, unsigned char* out) {
+  size_t done = 0;
+  while (done < size) {
+    const ssize_t got = pread(fd, out + done, size - done, static_cast<off_t>(offset + done));
+    if (got < 0 && errno == EINTR) continue;
+    if (got <= 0) return false;
+    done += static_cast<size_t>(got);
+  }
+  return true;
+}
+
+class FileSource : public ByteSource {
+ public:
+  explicit FileSource(int fd) : fd_(fd) {}
+  bool Read(uint64_t offset, size_t size, unsigned char* out) override {
+    return PreadAll(fd_, offset, size, out);
+  }
+
+ private:
+  int fd_;
+};
+
+// The inflated data of a miCOMPRESSED element (`in_size` bytes from `in_offset` of the file),
+// forward only: a skipped stretch is inflated into a scratch buffer, never kept.
+class InflateSource : public ByteSource {
+ public:
+  InflateSource(int fd, uint64_t in_offset, uint64_t in_size)
+      : fd_(fd), in_offset_(in_offset), in_left_(in_size) {
+    std::memset(&z_, 0, sizeof z_);
+    ok_ = inflateInit(&z_) == Z_OK;
+  }
+  ~InflateSource() override {
+    if (ok_) inflateEnd(&z_);
+  }
+  InflateSource(const InflateSource&) = delete;
+  InflateSource& operator=(const InflateSource&) = delete;
+
+  bool Read(uint64_t offset, size_t size, unsigned char* out) override {
+    if (!ok_ || offset < pos_) return false;
+    unsigned char scratch[16384];
+    while (pos_ < offset) {
+      if (!Produce(scratch, static_cast<size_t>(std::min<uint64_t>(sizeof scratch, offset - pos_)))) {
+        return false;
+      }
+    }
+    return Produce(out, size);
+  }
+
+ private:
+  bool Produce(unsigned char* out, size_t size) {
+    z_.next_out = out;
+    z_.avail_out = static_cast<uInt>(size);
+    while (z_.avail_out > 0) {
+      if (ended_) return false;
+      if (z_.avail_in == 0) {
+        if (in_left_ == 0) return false;
+        const size_t n = static_cast<size_t>(std::min<uint64_t>(sizeof in_, in_left_));
+        if (!PreadAll(fd_, in_offset_, n, in_)) return false;
+        in_offset_ += n;
+        in_left_ -= n;
+        z_.next_in = in_;
+        z_.avail_in = static_cast<uInt>(n);
+      }
+      const int rc = inflate(&z_, Z_NO_FLUSH);
+      if (rc == Z_STREAM_END) {
+        ended_ = true;
+      } else if (rc != Z_OK) {
+        ok_ = false;
+        return false;
+      }
+    }
+    pos_ += size;
+    return true;
+  }
+
+  int fd_;
+  uint64_t in_offset_;
+  uint64_t in_left_;
+  z_stream z_;
+  bool ok_ = false;
+  bool ended_ = false;
+  uint64_t pos_ = 0;
+  unsigned char in_[16384];
+};
+
+// Bytes per element of a Level 5 data type that can hold array data (0: not such a type).
+uint64_t Mat5TypeBytes(uint32_t type) {
+  switch (type) {
+    case 1: case 2: case 16: return 1;  // miINT8, miUINT8, miUTF8
+    case 3: case 4: case 17: return 2;  // miINT16, miUINT16, miUTF16
+    case 5: case 6: case 7: case 18: return 4;  // miINT32, miUINT32, miSINGLE, miUTF32
+    case 9: case 12: case 13: return 8;  // miDOUBLE, miINT64, miUINT64
+    default: return 0;
+  }
+}
+
+struct Mat5Sub {
+  uint32_t type = 0;
+  uint64_t data = 0;   // absolute offset of its data
+  uint64_t bytes = 0;  // its data bytes, as stated
+  uint64_t next = 0;   // absolute offset of the next subelement
+};
+
+struct Mat5Walk {
+  ByteSource* source = nullptr;
+  bool big_endian = false;
+  uint64_t max_elements = 0;  // of any array: the bytes that store the top-level variable
+  size_t nodes = 0;
+  std::string why;
+};
+
+bool Damaged(Mat5Walk* walk, const std::string& why) {
+  walk->why = why;
+  return false;
+}
+
+// The subelement tag at `at` (regular or 8-byte small format). Its data may still lie beyond `end`.
+bool ReadSub(Mat5Walk* walk, uint64_t at, uint64_t end, const char* what, Mat5Sub* sub) {
+  if (at + 8 > end) return Damaged(walk, std::string("it is too short for its ") + what);
+  unsigned char tag[8];
+  if (!walk->source->Read(at, 8, tag)) {
+    return Damaged(walk, std::string("its ") + what + " cannot be read (damaged compressed data?)");
+  }
+  const uint32_t word = DecodeU32(tag, walk->big_endian);
+  if ((word >> 16) != 0) {
+    sub->type = word & 0xFFFF;
+    sub->bytes = word >> 16;
+    sub->data = at + 4;
+    sub->next = at + 8;
+    if (sub->bytes > 4) {
+      return Damaged(walk, std::string("its ") + what + " subelement is damaged (" +
+                               std::to_string(sub->bytes) + " bytes in a 4-byte small element)");
+    }
+  } else {
+    sub->type = word;
+    sub->bytes = DecodeU32(tag + 4, walk->big_endian);
+    sub->data = at + 8;
+    sub->next = at + 8 + (sub->bytes + 7) / 8 * 8;
+  }
+  return true;
+}
+
+std::string SubText(const Mat5Sub& sub, uint64_t element_bytes) {
+  return std::to_string(sub.bytes) + " bytes of type " + std::to_string(sub.type) + " in a " +
+         std::to_string(element_bytes) + "-byte variable";
+}
+
+bool CheckMat5Array(Mat5Walk* walk, uint64_t begin, uint64_t end, int depth);
+
+// `count` miMATRIX subelements from `at` (the cells of a cell array, the fields of a struct).
+bool CheckMat5Children(Mat5Walk* walk, uint64_t at, uint64_t end, uint64_t count, int depth,
+                       const char* what) {
+  if (count > (end - std::min(at, end)) / 8) {
+    return Damaged(walk, "its dimensions claim " + std::to_string(count) + " " + what +
+                             ", more than its " + std::to_string(end - std::min(at, end)) +
+                             " remaining bytes can hold");
+  }
+  for (uint64_t k = 0; k < count; ++k) {
+    Mat5Sub child;
+    if (!ReadSub(walk, at, end, what, &child)) return false;
+    if (child.type != kMiMatrix || child.data + child.bytes > end) {
+      return Damaged(walk, "its " + Ordinal(static_cast<size_t>(k + 1)) + " of " +
+                               std::to_string(count) + " " + what + " is damaged (" +
+                               SubText(child, end - at) + ")");
+    }
+    if (!CheckMat5Array(walk, child.data, child.data + child.bytes, depth + 1)) return false;
+    at = child.data + child.bytes;  // elements inside a miMATRIX are 8-byte multiples
+  }
+  return true;
+}
+
+// Checks the miMATRIX element whose data are the bytes [begin, end): array flags, dimensions,
+// name, and then by class its data subelements or, recursively, its cells and fields.
+bool CheckMat5Array(Mat5Walk* walk, uint64_t begin, uint64_t end, int depth) {
+  const uint64_t n = end - begin;
+  if (n == 0) return true;  // an empty element (MATLAB writes them for [] in cells)
+  if (++walk->nodes > kMaxMatNodes) {
+    return Damaged(walk, "it holds more than " + std::to_string(kMaxMatNodes) +
+                             " variables, cells and fields, the reader's limit");
+  }
+  if (depth > kMaxMatDepth) {
+    return Damaged(walk, "its cells or structs nest deeper than " + std::to_string(kMaxMatDepth) +
+                             " levels, the reader's limit");
+  }
+  Mat5Sub flags;
+  if (n < 16) return Damaged(walk, "it is too short for its array flags");
+  if (!ReadSub(walk, begin, end, "array flags", &flags)) return false;
+  if (flags.type != 6 || flags.bytes != 8 || flags.data + 8 > end) {
+    return Damaged(walk, "its array flags are damaged (not an 8-byte miUINT32 subelement)");
+  }
+  unsigned char f[8];
+  if (!walk->source->Read(flags.data, 8, f)) return Damaged(walk, "its array flags cannot be read");
+  const uint32_t class_id = DecodeU32(f, walk->big_endian) & 0xFF;
+  const bool complex = (DecodeU32(f, walk->big_endian) & 0x0800) != 0;
+
+  Mat5Sub dims;
+  if (n < 24) return Damaged(walk, "it is too short for its dimensions");
+  if (!ReadSub(walk, flags.next, end, "dimensions", &dims)) return false;
+  if (dims.type != 5 || dims.bytes < 8 || dims.bytes % 4 != 0 || dims.data + dims.bytes > end) {
+    return Damaged(walk, "its dimensions subelement is damaged (" + SubText(dims, n) + ")");
+  }
+  uint64_t elements = 1;
+  const uint64_t cap = uint64_t{1} << 40;
+  for (uint64_t k = 0; k < dims.bytes / 4; k += 64) {
+    unsigned char d[256];
+    const size_t chunk = static_cast<size_t>(std::min<uint64_t>(64, dims.bytes / 4 - k));
+    if (!walk->source->Read(dims.data + 4 * k, 4 * chunk, d)) {
+      return Damaged(walk, "its dimensions cannot be read");
+    }
+    for (size_t i = 0; i < chunk; ++i) {
+      const uint32_t v = DecodeU32(d + 4 * i, walk->big_endian);
+      if (v > static_cast<uint32_t>(std::numeric_limits<int32_t>::max())) {
+        return Damaged(walk, "it has a negative dimension");
+      }
+      elements = v == 0 ? 0 : (elements > cap / v ? cap : elements * v);
+    }
+  }
+  Mat5Sub name;
+  if (!ReadSub(walk, dims.next, end, "name", &name)) return false;
+  if ((name.type != 1 && name.type != 2) || name.data + name.bytes > end) {
+    return Damaged(walk, "its name subelement is damaged (" + SubText(name, n) + ")");
+  }
+  const uint64_t after_name = std::min(name.next, end);
+
+  switch (class_id) {
+    case 1:  // cell
+      return CheckMat5Children(walk, after_name, end, elements, depth, "cells");
+    case 2:    // struct
+    case 3: {  // object: its class name first
+      uint64_t at = after_name;
+      if (class_id == 3) {
+        Mat5Sub class_name;
+        if (!ReadSub(walk, at, end, "class name", &class_name)) return false;
+        if (class_name.type != 1 || class_name.data + class_name.bytes > end) {
+          return Damaged(walk, "its class name is damaged (" + SubText(class_name, n) + ")");
+        }
+        at = std::min(class_name.next, end);
+      }
+      Mat5Sub length;
+      if (!ReadSub(walk, at, end, "field-name length", &length)) return false;
+      if (length.type != 5 || length.bytes != 4 || length.data + 4 > end) {
+        return Damaged(walk, "its field-name length is damaged (" + SubText(length, n) + ")");
+      }
+      unsigned char l[4];
+      if (!walk->source->Read(length.data, 4, l)) return Damaged(walk, "its fields cannot be read");
+      const uint64_t field_name_bytes = DecodeU32(l, walk->big_endian);
+      Mat5Sub names;
+      if (!ReadSub(walk, length.next, end, "field names", &names)) return false;
+      if (names.type != 1 || names.data + names.bytes > end || field_name_bytes > 4096 ||
+          (field_name_bytes == 0 ? names.bytes != 0 : names.bytes % field_name_bytes != 0)) {
+        return Damaged(walk, "its field names are damaged (" + SubText(names, n) + ", " +
+                                 std::to_string(field_name_bytes) + " bytes a name)");
+      }
+      const uint64_t fields = field_name_bytes == 0 ? 0 : names.bytes / field_name_bytes;
+      const uint64_t children = fields == 0 ? 0 : (elements > cap / fields ? cap : elements * fields);
+      return CheckMat5Children(walk, std::min(names.next, end), end, children, depth, "fields");
+    }
+    case 5: {  // sparse: row indices, column starts, values (not read as data here)
+      uint64_t at = after_name;
+      const char* parts[2] = {"row indices", "column starts"};
+      for (const char* part : parts) {
+        Mat5Sub sub;
+        if (!ReadSub(walk, at, end, part, &sub)) return false;
+        if (Mat5TypeBytes(sub.type) == 0 || sub.data + sub.bytes > end) {
+          return Damaged(walk, std::string("its ") + part + " are damaged (" + SubText(sub, n) + ")");
+        }
+        at = std::min(sub.next, end);
+      }
+      return true;
+    }
+    case 4:  // char
+    case 6: case 7: case 8: case 9: case 10: case 11: case 12: case 13: case 14: case 15: {
+      if (elements > walk->max_elements) {
+        return Damaged(walk, "its dimensions claim " + std::to_string(elements) +
+                                 " elements, more than its " + std::to_string(walk->max_elements) +
+                                 " bytes can hold");
+      }
+      uint64_t at = after_name;
+      for (int part = 0; part < (complex ? 2 : 1); ++part) {
+        if (elements == 0 && at + 8 > end) return true;  // an empty array may stop here
+        const char* what = part == 0 ? "data" : "imaginary part";
+        Mat5Sub sub;
+        if (!ReadSub(walk, at, end, what, &sub)) return false;
+        const uint64_t size = Mat5TypeBytes(sub.type);
+        if (size == 0 || sub.data + sub.bytes > end) {
+          return Damaged(walk, std::string("its ") + what + " subelement is damaged (" +
+                                   SubText(sub, n) + ")");
+        }
+        if (sub.bytes / size < elements) {
+          return Damaged(walk, "its dimensions claim " + std::to_string(elements) +
+                                   " elements, more than its " + std::to_string(sub.bytes) +
+                                   " bytes of " + what + " hold");
+        }
+        at = std::min(sub.next, end);
+      }
+      return true;
+    }
+    default:
+      return Damaged(walk, "its MATLAB class (id " + std::to_string(class_id) +
+                               ") is not one this reader takes (numeric, logical, char, cell, "
+                               "struct, object, sparse)");
+  }
+}
+
+struct FdCloser {
+  explicit FdCloser(int fd) : fd(fd) {}
+  ~FdCloser() {
+    if (fd >= 0) close(fd);
+  }
+  FdCloser(const FdCloser&) = delete;
+  FdCloser& operator=(const FdCloser&) = delete;
+  int fd;
+};
+
+// Walks the data elements of a Level 5 file, each checked whole (CheckMat5Array). On success
+// *num_elements is the number of variables stored. On failure *problem says what is wrong
+// (without naming the file).
 bool ScanMat5Elements(const std::string& path, size_t* num_elements, std::string* problem) {
-  File file(std::fopen(path.c_str(), "rb"));
-  if (file == nullptr) {
+  FdCloser file(open(path.c_str(), O_RDONLY | O_CLOEXEC));
+  if (file.fd < 0) {
     *problem = ErrnoText(errno);
     return false;
   }
   struct stat st;
-  if (fstat(fileno(file.get()), &st) != 0) {
+  if (fstat(file.fd, &st) != 0) {
     *problem = ErrnoText(errno);
     return false;
   }
   const uint64_t size = static_cast<uint64_t>(st.st_size);
   unsigned char header[kMat5HeaderBytes];
-  if (size < kMat5HeaderBytes || !ReadAt(file.get(), 0, kMat5HeaderBytes, header)) {
+  if (size < kMat5HeaderBytes || !PreadAll(file.fd, 0, kMat5HeaderBytes, header)) {
     *problem = "it is shorter than the 128-byte MAT-file header";
     return false;
   }
@@ -306,6 +541,8 @@ bool ScanMat5Elements(const std::string& path, size_t* num_elements, std::string
     return false;
   }
 
+  FileSource file_source(file.fd);
+  size_t nodes = 0;
   uint64_t pos = kMat5HeaderBytes;
   size_t count = 0;
   while (pos < size) {
@@ -317,7 +554,7 @@ bool ScanMat5Elements(const std::string& path, size_t* num_elements, std::string
       return false;
     }
     unsigned char tag[8];
-    if (!ReadAt(file.get(), pos, 8, tag)) {
+    if (!PreadAll(file.fd, pos, 8, tag)) {
       *problem = "read error at byte " + std::to_string(pos) + ": " + ErrnoText(errno);
       return false;
     }
@@ -330,16 +567,16 @@ bool ScanMat5Elements(const std::string& path, size_t* num_elements, std::string
       return false;
     }
     const uint64_t end = pos + 8 + uint64_t{nbytes};
+    unsigned char start[256];
+    const size_t available =
+        static_cast<size_t>(std::min<uint64_t>({sizeof(start), remaining - 8, uint64_t{nbytes}}));
+    const bool have_start =
+        type == kMiMatrix && available > 0 && PreadAll(file.fd, pos + 8, available, start);
+    const std::string name = have_start ? Mat5ElementName(start, available, big_endian) : "";
     if (end > size) {
       std::string what = "the " + Ordinal(count + 1) + " variable";
       if (type == kMiMatrix) {
-        unsigned char start[256];
-        const size_t available = static_cast<size_t>(
-            std::min<uint64_t>({sizeof(start), remaining - 8, uint64_t{nbytes}}));
-        if (available > 0 && ReadAt(file.get(), pos + 8, available, start)) {
-          const std::string name = Mat5ElementName(start, available, big_endian);
-          if (!name.empty()) what += " (" + Quoted(name) + ")";
-        }
+        if (!name.empty()) what += " (" + Quoted(name) + ")";
       } else {
         what += " (compressed)";
       }
@@ -348,46 +585,46 @@ bool ScanMat5Elements(const std::string& path, size_t* num_elements, std::string
                  std::to_string(end - size) + " more bytes (an interrupted download or copy?)";
       return false;
     }
-    // The element's own header, before matio reads it.
-    std::string why;
+    Mat5Walk walk;
+    walk.big_endian = big_endian;
+    walk.nodes = nodes;
+    walk.max_elements = nbytes;
+    bool ok = true;
+    std::string what;
     if (type == kMiMatrix) {
-      unsigned char start[256];
-      const size_t available = static_cast<size_t>(std::min<uint64_t>(sizeof start, nbytes));
-      if (available > 0 && !ReadAt(file.get(), pos + 8, available, start)) {
-        *problem = "read error at byte " + std::to_string(pos + 8) + ": " + ErrnoText(errno);
-        return false;
-      }
-      if (!CheckMat5Matrix(start, available, nbytes, big_endian, &why)) {
-        const std::string name = Mat5ElementName(start, available, big_endian);
-        *problem = "the file is damaged: the " + Ordinal(count + 1) + " variable" +
-                   (name.empty() ? "" : " (" + Quoted(name) + ")") + ", stored from byte " +
-                   std::to_string(pos) + ": " + why;
-        return false;
-      }
+      walk.source = &file_source;
+      ok = CheckMat5Array(&walk, pos + 8, end, 0);
+      what = name.empty() ? "" : " (" + Quoted(name) + ")";
     } else {
-      // Compressed: inflate its start and check the miMATRIX inside. zlib expands at most
-      // ~1032:1, so a claimed size beyond that is damage, not data.
-      std::vector<unsigned char> in(static_cast<size_t>(std::min<uint64_t>(nbytes, 65536)));
-      unsigned char inner[264];
-      if (!in.empty() && !ReadAt(file.get(), pos + 8, in.size(), in.data())) {
-        *problem = "read error at byte " + std::to_string(pos + 8) + ": " + ErrnoText(errno);
-        return false;
-      }
-      const size_t got = InflateStart(in.data(), in.size(), inner, sizeof inner);
-      const uint64_t inner_bytes = got >= 8 ? DecodeU32(inner + 4, big_endian) : 0;
-      if (got < 8 || DecodeU32(inner, big_endian) != kMiMatrix) {
-        why = "its compressed data do not inflate to a variable";
-      } else if (inner_bytes > 1100 * uint64_t{nbytes} + 1024) {
-        why = "it claims " + std::to_string(inner_bytes) + " bytes, more than its " +
-              std::to_string(nbytes) + " compressed bytes can hold";
+      // Compressed: the inflated stream holds one miMATRIX element, checked as it inflates.
+      what = " (compressed)";
+      InflateSource inflated(file.fd, pos + 8, nbytes);
+      walk.source = &inflated;
+      unsigned char inner[8];
+      if (!inflated.Read(0, 8, inner) || DecodeU32(inner, big_endian) != kMiMatrix) {
+        ok = Damaged(&walk, "its compressed data do not inflate to a variable");
       } else {
-        CheckMat5Matrix(inner + 8, got - 8, inner_bytes, big_endian, &why);
+        const uint64_t inner_bytes = DecodeU32(inner + 4, big_endian);
+        if (inner_bytes > kMaxInflation * nbytes + 4096) {
+          ok = Damaged(&walk, "it claims " + std::to_string(inner_bytes) + " bytes, more than " +
+                                  std::to_string(kMaxInflation) + " times its " +
+                                  std::to_string(nbytes) +
+                                  " compressed bytes (the reader's limit; save it uncompressed)");
+        } else {
+          ok = CheckMat5Array(&walk, 8, 8 + inner_bytes, 0);
+        }
       }
-      if (!why.empty()) {
-        *problem = "the file is damaged: the " + Ordinal(count + 1) +
-                   " variable (compressed), stored from byte " + std::to_string(pos) + ": " + why;
-        return false;
-      }
+    }
+    if (!ok) {
+      *problem = "the file is damaged: the " + Ordinal(count + 1) + " variable" + what +
+                 ", stored from byte " + std::to_string(pos) + ": " + walk.why;
+      return false;
+    }
+    nodes = std::max(walk.nodes, nodes + 1);
+    if (nodes > kMaxMatNodes) {
+      *problem = "the file holds more than " + std::to_string(kMaxMatNodes) +
+                 " variables, cells and fields, the reader's limit";
+      return false;
     }
     ++count;
     pos = end;
@@ -396,102 +633,279 @@ bool ScanMat5Elements(const std::string& path, size_t* num_elements, std::string
   return true;
 }
 
-// A file that is neither Level 5 ('IM'/'MI' at bytes 126–127) nor v7.3 (HDF5, its signature at
-// byte 512) is taken by matio for a Level 4 file, whose variables carry no magic: matio then
-// trusts their sizes (fuzzing found a 6.7 KiB file it took 3.7 s to refuse, and longer under
-// sanitizers). Every Level 4 variable header — type MOPT, rows, columns, imaginary flag, name
-// length — must describe data inside the file before matio opens it.
-bool CheckMatKind(const std::string& path, uint64_t size, std::string* problem) {
-  File file(std::fopen(path.c_str(), "rb"));
-  if (file == nullptr) {
-    *problem = ErrnoText(errno);
-    return false;
-  }
-  unsigned char head[kMat5HeaderBytes];
-  if (size >= kMat5HeaderBytes && ReadAt(file.get(), 0, kMat5HeaderBytes, head) &&
-      ((head[126] == 'I' && head[127] == 'M') || (head[126] == 'M' && head[127] == 'I'))) {
-    return true;  // Level 5: ScanMat5Elements checks it
-  }
-  static const unsigned char kHdf5[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1A, '\n'};
-  unsigned char sig[8];
-  if (size >= 520 && ReadAt(file.get(), 512, 8, sig) && std::memcmp(sig, kHdf5, 8) == 0) {
-    return true;  // v7.3: HDF5 checks its own structure
-  }
+// ---------------------------------------------------------------------------------------------
+// Level 4, read here (matio never sees a Level 4 file).
+//
+// A variable: a 20-byte header — type MOPT, rows, columns, imaginary flag, name length, each a
+// 32-bit integer in the byte order that M names (0 little, 1 big endian) — then the name
+// (NUL-terminated), then rows × columns elements of type P (real part, then imaginary part).
+
+struct Mat4Var {
+  std::string name;
+  uint64_t rows = 0;
+  uint64_t cols = 0;
+  uint32_t p = 0;  // 0 double, 1 single, 2 int32, 3 int16, 4 uint16, 5 uint8
+  uint32_t t = 0;  // 0 numeric, 1 text, 2 sparse
+  bool imaginary = false;
+  bool big_endian = false;
+  uint64_t data = 0;  // offset of the real part
+};
+
+constexpr uint64_t kMat4TypeBytes[6] = {8, 4, 4, 2, 2, 1};
+constexpr uint32_t kMat4MaxNameBytes = 64;  // 63 characters (MATLAB namelengthmax) and a NUL
+
+// Parses every Level 4 variable header of the file and checks that it lies inside the file.
+// `why_not_5` (may be empty) says why the file is not Level 5 / v7.3, for the message.
+bool ParseMat4(int fd, uint64_t size, const std::string& why_not_5, std::vector<Mat4Var>* vars,
+               std::string* problem) {
+  vars->clear();
   uint64_t pos = 0;
-  int count = 0;
+  const auto bad = [&](const std::string& why) {
+    if (vars->empty()) {
+      *problem = "not a MATLAB MAT file (no valid MAT-file header: " +
+                 (why_not_5.empty() ? std::string() : why_not_5 + "; ") +
+                 "read as Level 4, the header at byte 0 " + why + ")";
+    } else {
+      *problem = "the file is damaged: its " + Ordinal(vars->size() + 1) +
+                 " Level 4 variable (byte " + std::to_string(pos) + ") " + why;
+    }
+    return false;
+  };
   while (pos < size) {
+    if (vars->size() >= kMaxMatNodes) {
+      return bad("is one more than the reader's limit of " + std::to_string(kMaxMatNodes) +
+                 " variables");
+    }
     unsigned char h[20];
-    if (size - pos < 20 || !ReadAt(file.get(), pos, 20, h)) {
-      *problem = "not a MATLAB MAT file (no valid MAT-file header)";
-      return false;
+    if (size - pos < 20) {
+      return bad("is cut short: " + std::to_string(size - pos) + " of its 20 bytes are there");
     }
-    uint32_t type = DecodeU32(h, false);
-    bool big = false;
-    if (type > 4999) {
-      type = DecodeU32(h, true);
-      big = true;
-    }
+    if (!PreadAll(fd, pos, 20, h)) return bad("cannot be read: " + ErrnoText(errno));
+    // matio's rule for the type word: as stored if that is ≤ 4052, else byte-swapped.
+    const uint32_t little = DecodeU32(h, false), big = DecodeU32(h, true);
+    const bool stored_big = little > 4052;
+    const uint32_t type = stored_big ? big : little;
+    if (type > 4052) return bad("has no Level 4 type word (MOPT) in either byte order");
     const uint32_t m = type / 1000, o = type / 100 % 10, p = type / 10 % 10, t = type % 10;
-    const uint64_t rows = DecodeU32(h + 4, big), cols = DecodeU32(h + 8, big);
-    const uint32_t imag = DecodeU32(h + 12, big), name_length = DecodeU32(h + 16, big);
-    static const uint64_t kBytes[6] = {8, 4, 4, 2, 2, 1};
-    const uint64_t data = (m <= 4 && o == 0 && p <= 5 && t <= 2 && imag <= 1)
-                              ? rows * cols * kBytes[p] * (imag + 1)
-                              : std::numeric_limits<uint64_t>::max();
-    if (data == std::numeric_limits<uint64_t>::max() || name_length == 0 ||
-        name_length > 4096 || rows > size || cols > size || data > size - pos ||
-        pos + 20 + name_length + data > size) {
-      *problem = count == 0 ? "not a MATLAB MAT file (no valid MAT-file header)"
-                            : "the file is damaged: its " + Ordinal(count + 1) +
-                                  " Level 4 variable (byte " + std::to_string(pos) +
-                                  ") does not fit in the file";
+    if (m > 1) return bad("names a VAX or Cray number format (M = " + std::to_string(m) + ")");
+    if ((m == 1) != stored_big) {
+      // matio would read the rest in the order M names, i.e. the wrong one: a name length of
+      // 0x20 becomes 512 MiB.
+      return bad(std::string("has type ") + std::to_string(type) + " stored " +
+                 (stored_big ? "big" : "little") + "-endian, but its M digit says " +
+                 (m == 1 ? "big" : "little") + "-endian");
+    }
+    if (o != 0 || p > 5 || t > 2) {
+      return bad("has the invalid type " + std::to_string(type) +
+                 " (O must be 0, P at most 5, T at most 2)");
+    }
+    Mat4Var var;
+    var.p = p;
+    var.t = t;
+    var.big_endian = stored_big;
+    const uint32_t rows = DecodeU32(h + 4, stored_big), cols = DecodeU32(h + 8, stored_big);
+    const uint32_t imag = DecodeU32(h + 12, stored_big), name_bytes = DecodeU32(h + 16, stored_big);
+    if (rows > static_cast<uint32_t>(std::numeric_limits<int32_t>::max()) ||
+        cols > static_cast<uint32_t>(std::numeric_limits<int32_t>::max())) {
+      return bad("has a negative dimension");
+    }
+    if (imag > 1) return bad("has the imaginary flag " + std::to_string(imag) + " (not 0 or 1)");
+    if (name_bytes == 0 || name_bytes > kMat4MaxNameBytes) {
+      return bad("has a name of " + std::to_string(name_bytes) + " bytes (1 to " +
+                 std::to_string(kMat4MaxNameBytes) + " with its NUL)");
+    }
+    if (name_bytes > size - pos - 20) {
+      return bad("has a name of " + std::to_string(name_bytes) + " bytes, past the end of the file");
+    }
+    char name[kMat4MaxNameBytes];
+    if (!PreadAll(fd, pos + 20, name_bytes, reinterpret_cast<unsigned char*>(name))) {
+      return bad("cannot be read: " + ErrnoText(errno));
+    }
+    if (name[name_bytes - 1] != '\0' || name[0] == '\0') {
+      return bad("has a name that is empty or not NUL-terminated");
+    }
+    var.name.assign(name);
+    var.rows = rows;
+    var.cols = cols;
+    var.imaginary = imag == 1;
+    var.data = pos + 20 + name_bytes;
+    const uint64_t left = size - var.data;
+    const uint64_t elements = var.rows * var.cols;  // < 2^62
+    if (elements > left || elements * kMat4TypeBytes[p] * (imag + 1) > left) {
+      return bad("('" + var.name + "', " + std::to_string(rows) + "x" + std::to_string(cols) +
+                 ") needs " + std::to_string(elements) + " elements of " +
+                 std::to_string(kMat4TypeBytes[p]) + " bytes" + (imag ? " twice" : "") +
+                 ", more than the " + std::to_string(left) + " bytes left in the file");
+    }
+    pos = var.data + elements * kMat4TypeBytes[p] * (imag + 1);
+    vars->push_back(std::move(var));
+  }
+  return true;
+}
+
+MatVariableInfo InfoOf4(const Mat4Var& var) {
+  MatVariableInfo info;
+  info.name = var.name;
+  info.dims = {static_cast<size_t>(var.rows), static_cast<size_t>(var.cols)};
+  info.class_name = var.t == 1 ? "char" : var.t == 2 ? "sparse" : "double";  // as matio says
+  info.is_numeric = var.t == 0;
+  info.is_complex = var.imaginary;
+  return info;
+}
+
+// Reads elements first … first + count − 1 of a real numeric Level 4 variable as doubles.
+bool ReadMat4(int fd, const Mat4Var& var, size_t first, size_t count, std::vector<double>* out,
+              std::string* problem) {
+  const uint64_t bytes = kMat4TypeBytes[var.p];
+  std::vector<double> values(count);
+  unsigned char buffer[65536];
+  size_t done = 0;
+  while (done < count) {
+    const size_t n = std::min<size_t>(count - done, sizeof buffer / bytes);
+    if (!PreadAll(fd, var.data + (first + done) * bytes, n * bytes, buffer)) {
+      *problem = "its data cannot be read: " + ErrnoText(errno);
       return false;
     }
-    pos += 20 + name_length + data;
-    ++count;
+    for (size_t i = 0; i < n; ++i) {
+      const unsigned char* b = buffer + i * bytes;
+      uint64_t u = 0;
+      for (uint64_t k = 0; k < bytes; ++k) {
+        u |= uint64_t{b[var.big_endian ? bytes - 1 - k : k]} << (8 * k);
+      }
+      double v = 0.0;
+      switch (var.p) {
+        case 0: std::memcpy(&v, &u, 8); break;
+        case 1: {
+          const uint32_t w = static_cast<uint32_t>(u);
+          float x;
+          std::memcpy(&x, &w, 4);
+          v = x;
+          break;
+        }
+        case 2: v = static_cast<int32_t>(static_cast<uint32_t>(u)); break;
+        case 3: v = static_cast<int16_t>(static_cast<uint16_t>(u)); break;
+        case 4: v = static_cast<uint16_t>(u); break;
+        default: v = static_cast<uint8_t>(u); break;
+      }
+      values[done + i] = v;
+    }
+    done += n;
   }
+  *out = std::move(values);
   return true;
 }
 
 // ---------------------------------------------------------------------------------------------
 // Opening for reading.
 
-// Checks that `path` is a readable regular file, opens it with matio and, for Level 5 files,
-// checks its structure. *num_elements is the number of variables for Level 5 files, or
-// SIZE_MAX if unknown (v4, v7.3). On failure *problem says why (without the file name).
-MatFile OpenMatForReading(const std::string& path, MatioSession* session, size_t* num_elements,
-                          std::string* problem) {
-  *num_elements = std::numeric_limits<size_t>::max();
+enum class MatKind { kLevel4, kLevel5, kV73 };
+
+// What Mat_Open (matio 1.5.23) takes the file for: Level 5 or v7.3 if bytes 126–127 are 'IM' or
+// 'MI' and the version at 124–125 (in that byte order) is 0x0100 or 0x0200; Level 4 otherwise,
+// whatever else the header looks like. *why_not_5 says why, for a Level 4 file with a header.
+MatKind ClassifyMat(int fd, uint64_t size, std::string* why_not_5) {
+  unsigned char head[kMat5HeaderBytes];
+  if (size < kMat5HeaderBytes || !PreadAll(fd, 0, kMat5HeaderBytes, head)) return MatKind::kLevel4;
+  const bool im = head[126] == 'I' && head[127] == 'M';
+  const bool mi = head[126] == 'M' && head[127] == 'I';
+  if (!im && !mi) return MatKind::kLevel4;
+  // 'IM' as stored means the file has this machine's byte order (on the little-endian
+  // machines this code runs on, little endian).
+  const uint16_t version = im ? static_cast<uint16_t>(head[124] | (head[125] << 8))
+                              : static_cast<uint16_t>((head[124] << 8) | head[125]);
+  if (version == 0x0100) return MatKind::kLevel5;
+  if (version == 0x0200) return MatKind::kV73;
+  char text[8];
+  std::snprintf(text, sizeof text, "0x%04X", static_cast<unsigned>(version));
+  *why_not_5 = std::string("its Level 5 header has the version ") + text +
+               ", not 0x0100 (v5–v7) or 0x0200 (v7.3)";
+  return MatKind::kLevel4;
+}
+
+static_assert(__BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__,
+              "ClassifyMat mirrors matio on a little-endian machine");
+
+// A file checked and ready to read: Level 4 (its variables parsed here) or Level 5 / v7.3
+// (opened with matio after the check).
+struct OpenedMat {
+  MatKind kind = MatKind::kLevel4;
+  int fd = -1;  // Level 4: the file, open until destruction
+  std::vector<Mat4Var> vars4;
+  MatFile mat;
+  size_t num_elements = std::numeric_limits<size_t>::max();  // Level 5; SIZE_MAX if unknown
+  OpenedMat() = default;
+  OpenedMat(const OpenedMat&) = delete;
+  OpenedMat& operator=(const OpenedMat&) = delete;
+  ~OpenedMat() {
+    if (fd >= 0) close(fd);
+  }
+};
+
+// Checks that `path` is a readable regular file, classifies it as matio does and checks its
+// whole structure; then parses it (Level 4) or opens it with matio (Level 5, v7.3). False with
+// *problem (without the file name) if anything is wrong.
+bool OpenMatForReading(const std::string& path, MatioSession* session, OpenedMat* opened,
+                       std::string* problem) {
   struct stat st;
   if (stat(path.c_str(), &st) != 0) {
     *problem = ErrnoText(errno);
-    return nullptr;
+    return false;
   }
   if (S_ISDIR(st.st_mode)) {
     *problem = "it is a directory, not a MAT file";
-    return nullptr;
+    return false;
+  }
+  if (!S_ISREG(st.st_mode)) {
+    *problem = "it is not a regular file (a device, FIFO or socket), not a MAT file";
+    return false;
   }
   if (access(path.c_str(), R_OK) != 0) {
     *problem = ErrnoText(errno);
-    return nullptr;
+    return false;
   }
-  if (st.st_size == 0) {
+  opened->fd = open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (opened->fd < 0 || fstat(opened->fd, &st) != 0) {
+    *problem = ErrnoText(errno);
+    return false;
+  }
+  const uint64_t size = static_cast<uint64_t>(st.st_size);
+  if (size == 0) {
     *problem = "the file is empty (0 bytes), not a MAT file";
-    return nullptr;
+    return false;
   }
-  if (!CheckMatKind(path, static_cast<uint64_t>(st.st_size), problem)) return nullptr;
-  session->Clear();
-  MatFile mat(Mat_Open(path.c_str(), MAT_ACC_RDONLY));
-  if (mat == nullptr) {
-    *problem = "not a MATLAB MAT file (no valid MAT-file header)";
-    return nullptr;
+  std::string why_not_5;
+  opened->kind = ClassifyMat(opened->fd, size, &why_not_5);
+  if (opened->kind == MatKind::kLevel4) {
+    return ParseMat4(opened->fd, size, why_not_5, &opened->vars4, problem);
   }
-  if (Mat_GetVersion(mat.get()) == MAT_FT_MAT5) {
+  if (opened->kind == MatKind::kV73) {
+    static const unsigned char kHdf5[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1A, '\n'};
+    unsigned char sig[8];
+    if (size < 520 || !PreadAll(opened->fd, 512, 8, sig) || std::memcmp(sig, kHdf5, 8) != 0) {
+      *problem = "not a MATLAB MAT file (no valid MAT-file header: it says v7.3, but there is no "
+                 "HDF5 signature at byte 512)";
+      return false;
+    }
+  } else {
     size_t count = 0;
-    if (!ScanMat5Elements(path, &count, problem)) return nullptr;
-    *num_elements = count;
+    if (!ScanMat5Elements(path, &count, problem)) return false;
+    opened->num_elements = count;
   }
-  return mat;
+  close(opened->fd);
+  opened->fd = -1;
+  session->Clear();
+  opened->mat.reset(Mat_Open(path.c_str(), MAT_ACC_RDONLY));
+  if (opened->mat == nullptr) {
+    *problem = "not a MATLAB MAT file (no valid MAT-file header)" + session->Detail();
+    return false;
+  }
+  const mat_ft want = opened->kind == MatKind::kV73 ? MAT_FT_MAT73 : MAT_FT_MAT5;
+  if (Mat_GetVersion(opened->mat.get()) != want) {  // the file changed since it was checked?
+    *problem = "matio takes it for another MAT version than it was checked as";
+    opened->mat.reset();
+    return false;
+  }
+  return true;
 }
 
 std::string ClassName(const matvar_t& var) {
@@ -726,12 +1140,13 @@ bool ListMatVariables(const std::string& path, std::vector<MatVariableInfo>* var
   const std::string context = "cannot list the variables of " + Quoted(path) + ": ";
   if (vars == nullptr) return Fail(error, context + "no output vector given");
   MatioSession session;
-  size_t expected = 0;
+  OpenedMat opened;
   std::string problem;
-  MatFile mat = OpenMatForReading(path, &session, &expected, &problem);
-  if (mat == nullptr) return Fail(error, context + problem);
+  if (!OpenMatForReading(path, &session, &opened, &problem)) return Fail(error, context + problem);
   std::vector<MatVariableInfo> listed;
-  if (!ListOpen(mat.get(), &session, expected, &listed, &problem)) {
+  if (opened.kind == MatKind::kLevel4) {
+    for (const Mat4Var& var : opened.vars4) listed.push_back(InfoOf4(var));
+  } else if (!ListOpen(opened.mat.get(), &session, opened.num_elements, &listed, &problem)) {
     return Fail(error, context + problem);
   }
   *vars = std::move(listed);
@@ -750,16 +1165,29 @@ bool ReadMatVectorRange(const std::string& path, const std::string& variable, si
       "cannot read variable " + Quoted(variable) + " from " + Quoted(path) + ": ";
   if (values == nullptr) return Fail(error, context + "no output vector given");
   MatioSession session;
-  size_t expected = 0;
+  OpenedMat opened;
   std::string problem;
-  MatFile mat = OpenMatForReading(path, &session, &expected, &problem);
-  if (mat == nullptr) return Fail(error, context + problem);
+  if (!OpenMatForReading(path, &session, &opened, &problem)) return Fail(error, context + problem);
+  mat_t* const mat = opened.mat.get();
 
-  session.Clear();
-  MatVar info(variable.empty() ? nullptr : Mat_VarReadInfo(mat.get(), variable.c_str()));
-  if (info == nullptr) {
+  const Mat4Var* var4 = nullptr;
+  MatVar info;
+  if (opened.kind == MatKind::kLevel4) {
+    for (const Mat4Var& v : opened.vars4) {
+      if (v.name == variable) {
+        var4 = &v;
+        break;
+      }
+    }
+  } else {
+    session.Clear();
+    info.reset(variable.empty() ? nullptr : Mat_VarReadInfo(mat, variable.c_str()));
+  }
+  if (info == nullptr && var4 == nullptr) {
     std::vector<MatVariableInfo> listed;
-    if (!ListOpen(mat.get(), &session, expected, &listed, &problem)) {
+    if (opened.kind == MatKind::kLevel4) {
+      for (const Mat4Var& v : opened.vars4) listed.push_back(InfoOf4(v));
+    } else if (!ListOpen(mat, &session, opened.num_elements, &listed, &problem)) {
       return Fail(error, context + problem);
     }
     for (const MatVariableInfo& v : listed) {
@@ -780,7 +1208,7 @@ bool ReadMatVectorRange(const std::string& path, const std::string& variable, si
     return Fail(error, message);
   }
 
-  const MatVariableInfo meta = InfoOf(*info);
+  const MatVariableInfo meta = var4 != nullptr ? InfoOf4(*var4) : InfoOf(*info);
   const std::string shape = DimsText(meta.dims) + " " + meta.class_name;
   if (!meta.is_numeric) {
     return Fail(error, context + "it is a " + shape + " variable, not a numeric array");
@@ -799,6 +1227,14 @@ bool ReadMatVectorRange(const std::string& path, const std::string& variable, si
   }
   const size_t wanted = count_wanted == 0 ? count - first : std::min(count_wanted, count - first);
   if (total != nullptr) *total = count;
+  if (var4 != nullptr) {  // Level 4: read here, that part alone
+    std::vector<double> part;
+    if (!ReadMat4(opened.fd, *var4, first, wanted, &part, &problem)) {
+      return Fail(error, context + problem);
+    }
+    *values = std::move(part);
+    return true;
+  }
   // A part of a double vector: read just that part, so that a long record can be read block by
   // block in bounded memory.
   const bool is_vector = meta.dims.size() == 2 && (meta.dims[0] == 1 || meta.dims[1] == 1);
@@ -810,7 +1246,7 @@ bool ReadMatVectorRange(const std::string& path, const std::string& variable, si
     // Linear indexing reads the part in one go (Mat_VarReadData's hyperslab path is ~100× slower
     // for a long column: 5.5 s against 0.06 s for 2^22 doubles).
     session.Clear();
-    if (Mat_VarReadDataLinear(mat.get(), info.get(), part.data(), static_cast<int>(first), 1,
+    if (Mat_VarReadDataLinear(mat, info.get(), part.data(), static_cast<int>(first), 1,
                               static_cast<int>(wanted)) != 0 ||
         session.HasErrors()) {
       return Fail(error, context + "elements " + std::to_string(first) + "…" +
@@ -823,7 +1259,7 @@ bool ReadMatVectorRange(const std::string& path, const std::string& variable, si
   info.reset();
 
   session.Clear();
-  MatVar var(Mat_VarRead(mat.get(), variable.c_str()));
+  MatVar var(Mat_VarRead(mat, variable.c_str()));
   if (var == nullptr || session.HasErrors()) {
     return Fail(error, context + "its data cannot be read" + session.Detail());
   }

@@ -1,7 +1,8 @@
 // Reading and writing MATLAB MAT files (the format of the CWRU bearing records).
 //
-// Reading accepts what matio opens: Level 5 (MATLAB v5–v7, compressed or not), v4 and v7.3
-// (HDF5). Writing produces uncompressed Level 5 files (MAT_FT_MAT5), which MATLAB, Octave,
+// Reading accepts Level 5 (MATLAB v5–v7, compressed or not) and v7.3 (HDF5), both through
+// matio, and Level 4 (v4), read by this module itself in either byte order (matio never sees a
+// Level 4 file). Writing produces uncompressed Level 5 files (MAT_FT_MAT5), which MATLAB, Octave,
 // scipy.io.loadmat and this reader all open.
 //
 // The CWRU layout (one record, e.g. 130.mat):
@@ -15,8 +16,16 @@
 // the file. Our simulator writes the same layout under a name of its own (Xsim_DE_time, XsimRPM).
 //
 // Safety: a file that is cut short (an interrupted download or copy) is rejected as a whole with
-// an error that says so, even when the variable asked for happens to lie in the intact part:
-// Level 5 files are checked element by element against the file size before anything is read.
+// an error that says so, even when the variable asked for happens to lie in the intact part.
+// Resource budget (docs/errors.md, "Resource limits"): a file is classified as matio's Mat_Open
+// would classify it, and its whole structure is checked before matio sees it — every Level 5
+// variable, cell and field (flags, dimensions, name, data extent; compressed ones as they
+// inflate) and every Level 4 header against the bytes that hold it — so a small file cannot make
+// matio allocate from a size it merely states. Limits: at most 4096 variables, cells and fields
+// in a file, nesting at most 16 deep, at most one array element per stored (compressed) byte, a
+// compressed variable inflating to at most 8x its bytes + 4 KiB; memory while reading one
+// variable stays within 24x the file's size (an uncompressed double variable: 2x). A file
+// beyond a limit is refused, naming it.
 // Writers never leave a half-written file at the destination: they write
 // "<path>.tmp.<pid>", flush it to disk and rename it over `path`; on any failure the temporary
 // file is removed and `path` is untouched.

@@ -173,7 +173,7 @@ TEST_F(MatIoTest, EveryRecordMatchesRecordsTsv) {
     EXPECT_EQ(rpm, std::stod(fields[6]));
     ++checked;
   }
-  EXPECT_EQ(checked, 12);
+  EXPECT_GE(checked, 12);  // 14 since the fan-end records 294 and 295 joined; each is checked
 }
 
 TEST_F(MatIoTest, MissingVariableErrorListsTheExistingOnes) {
@@ -294,6 +294,241 @@ TEST_F(MatIoTest, DamagedLengthsInsideAVariableAreRefusedBeforeMatioAllocates) {
   EXPECT_NE(error.find("its array flags are damaged"), std::string::npos) << error;
   ASSERT_TRUE(ListMatVariables(Path("ok.mat"), &vars, &error)) << error;
   EXPECT_EQ(vars.size(), 2u);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The whole-structure check (docs/errors.md, "Resource limits").
+
+std::string RegressionInput(const std::string& name) {
+  const char* env = std::getenv("BEARINGCAL_SOURCE_DIR");
+  const std::string root = env != nullptr && env[0] != '\0' ? env : BEARINGCAL_SOURCE_DIR;
+  return root + "/tests/fuzz_regressions/fuzz_mat/" + name;
+}
+
+void Put32(std::string* out, uint32_t value, bool big_endian) {
+  for (int k = 0; k < 4; ++k) {
+    const int shift = big_endian ? 8 * (3 - k) : 8 * k;
+    out->push_back(static_cast<char>((value >> shift) & 0xFF));
+  }
+}
+
+// A Level 4 variable: header (type, rows, cols, imaginary, name length), name and NUL, data.
+std::string Mat4Variable(uint32_t type, uint32_t rows, uint32_t cols, const std::string& name,
+                         const std::string& data, bool big_endian) {
+  std::string out;
+  for (uint32_t v : {type, rows, cols, 0u, static_cast<uint32_t>(name.size() + 1)}) {
+    Put32(&out, v, big_endian);
+  }
+  out += name;
+  out.push_back('\0');
+  return out + data;
+}
+
+// Found by a fuzz campaign (../shared/fuzz-findings/mat): each made matio 1.5.23 spend 1.5–3.6 s
+// and 540–745 MB in Mat_Open. Two are Level 4 headers stored big-endian whose type says little
+// endian (matio then reads a name length of 0x20 as 512 MiB, mallocs and zero-fills it); two
+// look like Level 5 but have a version matio does not take, so matio reads them as Level 4 (a
+// name length of 744 MiB). matio never sees any of them now.
+TEST_F(MatIoTest, FuzzFindingsOfTheClassAreRefusedWithTheReason) {
+  struct Finding {
+    const char* file;
+    const char* reason;
+  };
+  const Finding findings[] = {
+      {"mat-slow-unit-a34a45fc2302.mat",
+       "has type 51 stored big-endian, but its M digit says little-endian"},
+      {"mat-timeout-65c0a8d18907.mat",
+       "has type 51 stored big-endian, but its M digit says little-endian"},
+      {"mat-timeout-8c3f49d3d7fc.mat", "its Level 5 header has the version 0x0120, not 0x0100"},
+      {"mat-timeout-f0469f789ead.mat", "its Level 5 header has the version 0x0120, not 0x0100"},
+  };
+  for (const Finding& f : findings) {
+    const std::string path = RegressionInput(f.file);
+    SCOPED_TRACE(path);
+    ASSERT_TRUE(fs::exists(path));
+    std::string error;
+    std::vector<MatVariableInfo> vars;
+    EXPECT_FALSE(ListMatVariables(path, &vars, &error));
+    std::printf("%s\n", error.c_str());
+    EXPECT_NE(error.find(path), std::string::npos) << error;
+    EXPECT_NE(error.find("not a MATLAB MAT file"), std::string::npos) << error;
+    EXPECT_NE(error.find(f.reason), std::string::npos) << error;
+    std::vector<double> values;
+    EXPECT_FALSE(ReadMatVector(path, "x", &values, &error));
+    EXPECT_NE(error.find(f.reason), std::string::npos) << error;
+  }
+  // The two 140-byte ones, read as Level 4 as matio would: a negative size, a bad flag.
+  std::string error;
+  std::vector<MatVariableInfo> vars;
+  EXPECT_FALSE(ListMatVariables(RegressionInput("mat-timeout-8c3f49d3d7fc.mat"), &vars, &error));
+  EXPECT_NE(error.find("read as Level 4, the header at byte 0 has a negative dimension"),
+            std::string::npos)
+      << error;
+  EXPECT_FALSE(ListMatVariables(RegressionInput("mat-timeout-f0469f789ead.mat"), &vars, &error));
+  EXPECT_NE(error.find("has the imaginary flag"), std::string::npos) << error;
+}
+
+// Level 4 is read here, not by matio: both byte orders, every type, a part, bit for bit.
+TEST_F(MatIoTest, Level4FilesAreReadInBothByteOrders) {
+  const std::vector<double> samples = {0.1, -0.0, 1e-310, -2.5e300, M_PI};
+  for (const bool big : {false, true}) {
+    SCOPED_TRACE(big ? "big endian" : "little endian");
+    std::string data;
+    for (double v : samples) {
+      uint64_t u = 0;
+      std::memcpy(&u, &v, 8);
+      for (int k = 0; k < 8; ++k) {
+        data.push_back(static_cast<char>((u >> (big ? 8 * (7 - k) : 8 * k)) & 0xFF));
+      }
+    }
+    std::string shorts;
+    for (int16_t v : {int16_t{-32768}, int16_t{7}, int16_t{32767}}) {
+      const uint16_t u = static_cast<uint16_t>(v);
+      shorts.push_back(static_cast<char>(big ? u >> 8 : u & 0xFF));
+      shorts.push_back(static_cast<char>(big ? u & 0xFF : u >> 8));
+    }
+    const uint32_t m = big ? 1000 : 0;
+    const std::string path = Path(big ? "be.mat" : "le.mat");
+    WriteText(path, Mat4Variable(m + 0, 5, 1, "X130_DE_time", data, big) +
+                        Mat4Variable(m + 30, 1, 3, "i16", shorts, big) +
+                        Mat4Variable(m + 51, 1, 2, "txt", "hi", big));
+    std::string error;
+    std::vector<MatVariableInfo> vars;
+    ASSERT_TRUE(ListMatVariables(path, &vars, &error)) << error;
+    ASSERT_EQ(Names(vars), (std::vector<std::string>{"X130_DE_time", "i16", "txt"}));
+    EXPECT_EQ(vars[0].dims, (std::vector<size_t>{5, 1}));
+    EXPECT_EQ(vars[0].class_name, "double");
+    EXPECT_EQ(vars[2].class_name, "char");
+    std::vector<double> values;
+    ASSERT_TRUE(ReadMatVector(path, "X130_DE_time", &values, &error)) << error;
+    EXPECT_TRUE(SameBits(values, samples));
+    size_t total = 0;
+    ASSERT_TRUE(ReadMatVectorRange(path, "X130_DE_time", 2, 2, &values, &total, &error)) << error;
+    EXPECT_TRUE(SameBits(values, {1e-310, -2.5e300}));
+    EXPECT_EQ(total, 5u);
+    ASSERT_TRUE(ReadMatVector(path, "i16", &values, &error)) << error;
+    EXPECT_EQ(values, (std::vector<double>{-32768, 7, 32767}));
+    EXPECT_FALSE(ReadMatVector(path, "txt", &values, &error));
+    EXPECT_NE(error.find("1x2 char"), std::string::npos) << error;
+    EXPECT_FALSE(ReadMatVector(path, "nope", &values, &error));
+    EXPECT_NE(error.find("no such variable; the file has X130_DE_time (5x1 double)"),
+              std::string::npos)
+        << error;
+  }
+}
+
+// Every Level 4 header is checked against the file before anything is allocated from it.
+TEST_F(MatIoTest, Level4HeadersThatDoNotFitAreRefused) {
+  const std::string ok = Mat4Variable(0, 1, 1, "a", std::string(8, '\0'), false);
+  struct Case {
+    const char* name;
+    std::string bytes;
+    const char* reason;
+  };
+  std::string huge_name = ok;
+  huge_name[16] = 0x00;
+  huge_name[19] = 0x20;  // a name length of 512 MiB
+  std::string huge_rows = ok;
+  huge_rows[4] = '\xFF';
+  huge_rows[5] = '\xFF';
+  const Case cases[] = {
+      {"name.mat", huge_name, "has a name of 536870912 bytes (1 to 64 with its NUL)"},
+      {"rows.mat", huge_rows, "needs 65535 elements of 8 bytes, more than the 8 bytes left"},
+      {"cut.mat", ok + ok.substr(0, 12), "its 2nd Level 4 variable (byte 30) is cut short"},
+      {"vax.mat", Mat4Variable(2000, 1, 1, "a", std::string(8, '\0'), false),
+       "names a VAX or Cray number format"},
+      {"type.mat", Mat4Variable(61, 1, 1, "a", std::string(8, '\0'), false),
+       "has the invalid type 61"},
+      {"mixed.mat", Mat4Variable(51, 1, 1, "a", std::string(1, 'x'), true),
+       "has type 51 stored big-endian, but its M digit says little-endian"},
+      // Type 0 reads as 0 in either order; the rest, read little-endian, does not fit.
+      {"zero.mat", Mat4Variable(0, 1, 1, "a", std::string(8, '\0'), true),
+       "has a name of 33554432 bytes"},
+      {"word.mat", std::string(24, '\xEE'), "has no Level 4 type word (MOPT) in either byte order"},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    WriteText(Path(c.name), c.bytes);
+    std::string error;
+    std::vector<MatVariableInfo> vars;
+    EXPECT_FALSE(ListMatVariables(Path(c.name), &vars, &error));
+    EXPECT_NE(error.find(c.reason), std::string::npos) << error;
+  }
+}
+
+// Level 5: the check reaches inside cells, refuses what matio would misread, and bounds what a
+// compressed variable may inflate to.
+TEST_F(MatIoTest, Level5StructureIsCheckedDownToEveryCell) {
+  const std::string path = Path("cell.mat");
+  {
+    mat_t* mat = Mat_CreateVer(path.c_str(), nullptr, MAT_FT_MAT5);
+    ASSERT_NE(mat, nullptr);
+    size_t dims13[2] = {1, 3};
+    double values[3] = {1, 2, 3};
+    matvar_t* inner = Mat_VarCreate(nullptr, MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims13, values, 0);
+    size_t dims11[2] = {1, 1};
+    matvar_t* cells[1] = {inner};
+    matvar_t* cell = Mat_VarCreate("c", MAT_C_CELL, MAT_T_CELL, 2, dims11, cells, 0);
+    ASSERT_NE(cell, nullptr);
+    EXPECT_EQ(Mat_VarWrite(mat, cell, MAT_COMPRESSION_NONE), 0);
+    Mat_VarFree(cell);
+    ASSERT_EQ(Mat_Close(mat), 0);
+  }
+  std::string error;
+  std::vector<MatVariableInfo> vars;
+  ASSERT_TRUE(ListMatVariables(path, &vars, &error)) << error;
+  ASSERT_EQ(vars.size(), 1u);
+  EXPECT_EQ(vars[0].class_name, "cell");
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  // Layout: tag 128, flags 136–151, dims 152–167, name "c" (small) 168, the cell's tag 176, its
+  // flags 184–199, its dimensions tag 200, dimensions 208 and 212.
+  ASSERT_EQ(bytes[176], 14);
+  std::string damaged = bytes;
+  damaged[212] = '\xFF';
+  damaged[213] = '\xFF';
+  damaged[214] = '\xFF';
+  damaged[215] = '\x7F';
+  WriteText(Path("damaged_cell.mat"), damaged);
+  EXPECT_FALSE(ListMatVariables(Path("damaged_cell.mat"), &vars, &error));
+  EXPECT_NE(error.find("the 1st variable ('c')"), std::string::npos) << error;
+  EXPECT_NE(error.find("its dimensions claim 2147483647 elements"), std::string::npos) << error;
+
+  // A version matio does not take makes matio read the file as Level 4: so do we.
+  std::string version = bytes;
+  version[124] = 0x00;
+  version[125] = 0x07;
+  WriteText(Path("version.mat"), version);
+  EXPECT_FALSE(ListMatVariables(Path("version.mat"), &vars, &error));
+  EXPECT_NE(error.find("its Level 5 header has the version 0x0700"), std::string::npos) << error;
+  // v7.3 in the header, but no HDF5 data.
+  std::string v73 = bytes;
+  v73[124] = 0x00;
+  v73[125] = 0x02;
+  WriteText(Path("v73.mat"), v73 + std::string(600, '\0'));
+  EXPECT_FALSE(ListMatVariables(Path("v73.mat"), &vars, &error));
+  EXPECT_NE(error.find("it says v7.3, but there is no HDF5 signature at byte 512"),
+            std::string::npos)
+      << error;
+
+  // Compressed zeros inflate ~1000:1, beyond the 8:1 the reader allows.
+  const std::string zeros = Path("zeros.mat");
+  {
+    mat_t* mat = Mat_CreateVer(zeros.c_str(), nullptr, MAT_FT_MAT5);
+    ASSERT_NE(mat, nullptr);
+    std::vector<double> z(100000, 0.0);
+    size_t dims[2] = {z.size(), 1};
+    matvar_t* var = Mat_VarCreate("z", MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, z.data(), 0);
+    EXPECT_EQ(Mat_VarWrite(mat, var, MAT_COMPRESSION_ZLIB), 0);
+    Mat_VarFree(var);
+    ASSERT_EQ(Mat_Close(mat), 0);
+  }
+  EXPECT_FALSE(ListMatVariables(zeros, &vars, &error));
+  EXPECT_NE(error.find("more than 8 times its"), std::string::npos) << error;
+  EXPECT_NE(error.find("save it uncompressed"), std::string::npos) << error;
 }
 
 TEST_F(MatIoTest, TextFileIsNotAMatFile) {
