@@ -71,3 +71,14 @@ bearingcal_add_test(calibrate_real_test bearingcal::app_lib)
 bearingcal_add_test(hostile_paths_test bearingcal::app_lib)
 add_dependencies(hostile_paths_test bearingcal)
 target_compile_definitions(hostile_paths_test PRIVATE BEARINGCAL_EXE="$<TARGET_FILE:bearingcal>")
+
+# The readers' resource budget (issue 16): read_probe reads one input as `diagnose --record`
+# does (or a config); reader_budget_test runs it on a few hundred hostile inputs as child
+# processes and checks each one's time and peak memory (wait4 rusage).
+add_executable(read_probe read_probe.cc)
+target_link_libraries(read_probe PRIVATE bearingcal::app_lib)
+find_package(ZLIB REQUIRED)
+bearingcal_add_test(reader_budget_test bearingcal::data ZLIB::ZLIB)
+add_dependencies(reader_budget_test read_probe)
+target_compile_definitions(reader_budget_test PRIVATE
+  BEARINGCAL_READ_PROBE="$<TARGET_FILE:read_probe>")
