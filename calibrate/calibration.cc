@@ -2,7 +2,6 @@
 #include "calibrate/calibration.h"
 
 #include <algorithm>
-#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -11,9 +10,9 @@
 #include <numeric>
 #include <random>
 #include <sstream>
-#include <thread>
 
 #include "calibrate/features.h"
+#include "calibrate/parallel.h"
 #include "ceres/ceres.h"
 #include "ceres/jet.h"
 #include "model/bearing.h"
@@ -530,22 +529,12 @@ bool Calibrate(const std::vector<CalibrationRecord>& records,
   // Short runs from every start, in parallel (each on one thread).
   std::vector<Fit> short_fits(starts.size());
   std::vector<bool> short_ok(starts.size(), false);
-  {
-    std::atomic<size_t> next(0);
-    const int workers = std::max(1, std::min<int>(options.num_threads, starts.size()));
-    std::vector<std::thread> pool;
-    for (int w = 0; w < workers; ++w) {
-      pool.emplace_back([&] {
-        for (size_t s = next++; s < starts.size(); s = next++) {
-          double c;
-          if (!problem.Cost(starts[s], &c)) continue;
-          short_fits[s] = problem.Solve(starts[s], options.start_iterations, 1);
-          short_ok[s] = true;
-        }
-      });
-    }
-    for (std::thread& t : pool) t.join();
-  }
+  ParallelFor(starts.size(), options.num_threads, [&](size_t s) {
+    double c;
+    if (!problem.Cost(starts[s], &c)) return;
+    short_fits[s] = problem.Solve(starts[s], options.start_iterations, 1);
+    short_ok[s] = true;
+  });
   for (size_t s = 0; s < starts.size(); ++s) {
     StartOutcome o;
     for (int i = 0; i < n; ++i) o.start.push_back(free[i].FromSolver(starts[s][i]));
@@ -576,16 +565,9 @@ bool Calibrate(const std::vector<CalibrationRecord>& records,
   {
     const int workers = std::max(1, std::min<int>(options.num_threads, seeds.size()));
     const int threads_each = std::max(1, options.num_threads / workers);
-    std::atomic<size_t> next(0);
-    std::vector<std::thread> pool;
-    for (int w = 0; w < workers; ++w) {
-      pool.emplace_back([&] {
-        for (size_t k = next++; k < seeds.size(); k = next++) {
-          fits[k] = problem.Solve(seeds[k], options.max_iterations, threads_each);
-        }
-      });
-    }
-    for (std::thread& t : pool) t.join();
+    ParallelFor(seeds.size(), workers, [&](size_t k) {
+      fits[k] = problem.Solve(seeds[k], options.max_iterations, threads_each);
+    });
   }
   size_t best_k = 0;
   for (size_t k = 1; k < fits.size(); ++k) {
@@ -662,36 +644,28 @@ bool Calibrate(const std::vector<CalibrationRecord>& records,
   if (options.bootstrap > 0) {
     const int B = options.bootstrap;
     std::vector<std::vector<double>> values(B);
-    std::atomic<int> next(0);
-    const int workers = std::max(1, std::min(options.num_threads, B));
-    std::vector<std::thread> pool;
-    for (int w = 0; w < workers; ++w) {
-      pool.emplace_back([&] {
-        for (int b = next++; b < B; b = next++) {
-          std::mt19937 rng(options.seed * 1000003u + static_cast<unsigned>(b));
-          std::vector<CalibrationRecord> resampled = records;
-          for (CalibrationRecord& r : resampled) {
-            MeasuredFeatures& m = r.features;
-            const int S = static_cast<int>(m.segment_features.size());
-            if (S < 2) continue;
-            std::uniform_int_distribution<int> pick(0, S - 1);
-            std::vector<double> mean(m.segment_features[0].size(), 0.0);
-            for (int k = 0; k < S; ++k) {
-              const std::vector<double>& f = m.segment_features[pick(rng)];
-              for (size_t i = 0; i < mean.size(); ++i) mean[i] += f[i] / S;
-            }
-            const size_t K = m.line_db.size();
-            for (size_t i = 0; i < mean.size(); ++i) {
-              (i < K ? m.line_db[i] : m.shape_db[i - K]) = mean[i];
-            }
-          }
-          const Problem p(resampled, free, features, options);
-          const Fit f = p.Solve(best.z, options.bootstrap_iterations, 1);
-          for (int i = 0; i < n; ++i) values[b].push_back(free[i].FromSolver(f.z[i]));
+    ParallelFor(static_cast<size_t>(B), options.num_threads, [&](size_t b) {
+      std::mt19937 rng(options.seed * 1000003u + static_cast<unsigned>(b));
+      std::vector<CalibrationRecord> resampled = records;
+      for (CalibrationRecord& r : resampled) {
+        MeasuredFeatures& m = r.features;
+        const int S = static_cast<int>(m.segment_features.size());
+        if (S < 2) continue;
+        std::uniform_int_distribution<int> pick(0, S - 1);
+        std::vector<double> mean(m.segment_features[0].size(), 0.0);
+        for (int k = 0; k < S; ++k) {
+          const std::vector<double>& f = m.segment_features[pick(rng)];
+          for (size_t i = 0; i < mean.size(); ++i) mean[i] += f[i] / S;
         }
-      });
-    }
-    for (std::thread& t : pool) t.join();
+        const size_t K = m.line_db.size();
+        for (size_t i = 0; i < mean.size(); ++i) {
+          (i < K ? m.line_db[i] : m.shape_db[i - K]) = mean[i];
+        }
+      }
+      const Problem p(resampled, free, features, options);
+      const Fit f = p.Solve(best.z, options.bootstrap_iterations, 1);
+      for (int i = 0; i < n; ++i) values[b].push_back(free[i].FromSolver(f.z[i]));
+    });
     out.bootstrap_values = values;
     for (int i = 0; i < n; ++i) {
       std::vector<double> v;
@@ -736,23 +710,13 @@ bool Calibrate(const std::vector<CalibrationRecord>& records,
     std::vector<double> grid(P);
     for (int k = 0; k < P; ++k) grid[k] = a + (b - a) * k / (P - 1);
     std::vector<double> costs(P, std::numeric_limits<double>::infinity());
-    {
-      std::atomic<int> next(0);
-      const int workers = std::max(1, std::min(options.num_threads, P));
-      std::vector<std::thread> pool;
-      for (int w = 0; w < workers; ++w) {
-        pool.emplace_back([&] {
-          for (int k = next++; k < P; k = next++) {
-            std::vector<double> z = best.z;
-            z[i] = grid[k];
-            double c;
-            if (!problem.Cost(z, &c)) continue;
-            costs[k] = n > 1 ? problem.Solve(z, options.profile_iterations, 1, i).summary.final_cost : c;
-          }
-        });
-      }
-      for (std::thread& t : pool) t.join();
-    }
+    ParallelFor(static_cast<size_t>(P), options.num_threads, [&](size_t k) {
+      std::vector<double> z = best.z;
+      z[i] = grid[k];
+      double c;
+      if (!problem.Cost(z, &c)) return;
+      costs[k] = n > 1 ? problem.Solve(z, options.profile_iterations, 1, i).summary.final_cost : c;
+    });
     double cmin = out.cost_final;
     for (double c : costs) cmin = std::min(cmin, c);
     for (int k = 0; k < P; ++k) {
