@@ -350,6 +350,16 @@ bool ReadCsv(const std::string& path, CsvTable* table, std::string* error) {
 
   CsvTable result;
   const size_t num_columns = first.size();
+  // The reader's resource budget (docs/errors.md, "Resource limits"): a 1 MiB line of 500k
+  // one-byte fields cost 0.4 s and 64 MB; recordings have channels in columns, a few dozen at
+  // most.
+  if (num_columns > kMaxCsvColumns) {
+    return Fail(error, context + "line " + std::to_string(lines[0].number) + " has " +
+                           std::to_string(num_columns) + " columns, over the limit of " +
+                           std::to_string(kMaxCsvColumns) +
+                           " (a recording has one column per channel and one row per sample; "
+                           "is the file transposed, or not a recording?)");
+  }
   if (has_header) {
     for (std::string_view field : first) result.header.emplace_back(Unquote(field));
   }

@@ -73,6 +73,11 @@ struct CsvTable {
 // a directory that does not exist or is not writable, a failed write (e.g. disk full).
 bool WriteCsv(const std::string& path, const CsvTable& table, std::string* error);
 
+// The most columns ReadCsv takes; a wider table is refused before any column is filled, so that
+// a file under 1 MiB is read or refused within the readers' budget (docs/errors.md, "Resource
+// limits").
+inline constexpr size_t kMaxCsvColumns = 1024;
+
 // Reads a numeric CSV file (see the top of this file) into *table, replacing its contents.
 // *table is left unchanged on failure.
 bool ReadCsv(const std::string& path, CsvTable* table, std::string* error);

@@ -102,12 +102,21 @@ std::string FormatBound(double v) {
 
 int Threshold(const std::string& key) { return std::max(2, static_cast<int>(key.size()) / 3); }
 
+// EditDistance(a, b) is at least the difference of their lengths, so a candidate whose length
+// differs by `limit` or more cannot come closer than `limit`; its distance (quadratic in the
+// lengths) is not computed. Fuzzing gives keys of thousands of bytes, and this was most of
+// fuzz_yaml's time.
+bool MayBeWithin(const std::string& a, size_t b_size, int limit) {
+  const size_t gap = a.size() > b_size ? a.size() - b_size : b_size - a.size();
+  return gap < static_cast<size_t>(std::max(limit, 0));
+}
+
 // The closest of `candidates` to `word` within Threshold(word), or "".
 std::string Closest(const std::string& word, const std::vector<std::string>& candidates) {
   std::string best;
   int best_distance = Threshold(word) + 1;
   for (const std::string& c : candidates) {
-    if (c == word) continue;
+    if (c == word || !MayBeWithin(word, c.size(), best_distance)) continue;
     const int d = EditDistance(word, c);
     if (d < best_distance) {
       best_distance = d;
@@ -641,6 +650,16 @@ bool CheckYamlText(const std::string& text, const std::string& path, std::string
 
 bool YamlMap::LoadText(const std::string& text, const std::string& path, YamlMap* out,
                        std::string* error) {
+  // The reader's resource budget (docs/errors.md, "Resource limits"): yaml-cpp takes about
+  // 1 s and 140 MB for 1 MB of keys, and parses every document before the loader can refuse the
+  // second, so the size is checked before it sees the text. The shipped configs are under 2 KiB.
+  if (text.size() > kMaxConfigBytes) {
+    *error = path + ": config file is " + std::to_string(text.size()) +
+             " bytes, over the limit of " + std::to_string(kMaxConfigBytes) +
+             " bytes for a config (a bearing, rig, run or calibration config is a page of keys; "
+             "is this the right file? split a longer batch manifest into several, or shard it)";
+    return false;
+  }
   if (!CheckYamlText(text, path, error)) return false;
   try {
     std::vector<YAML::Node> docs;
@@ -1212,7 +1231,7 @@ void YamlMap::CheckUnknownKeys(ConfigErrors* errors) const {
       int direct_distance = threshold + 1;
       std::string direct;
       for (const std::string& c : rec.queried) {
-        if (c == name) continue;
+        if (c == name || !MayBeWithin(name, c.size(), direct_distance)) continue;
         const int d = EditDistance(name, c);
         if (d < direct_distance) {
           direct_distance = d;
@@ -1222,6 +1241,7 @@ void YamlMap::CheckUnknownKeys(ConfigErrors* errors) const {
       int stem_distance = threshold + 1;
       std::string stem;
       for (const std::string& s : rec.length_stems) {
+        if (!MayBeWithin(name, s.size(), stem_distance)) continue;
         const int d = EditDistance(name, s);
         if (d < stem_distance) {
           stem_distance = d;
@@ -1238,6 +1258,7 @@ void YamlMap::CheckUnknownKeys(ConfigErrors* errors) const {
         std::string best;
         for (const std::string& c : rec.queried) {
           for (size_t p = c.find('_'); p != std::string::npos; p = c.find('_', p + 1)) {
+            if (!MayBeWithin(name, p, prefix_distance)) continue;
             const int d = EditDistance(name, c.substr(0, p));
             if (d < prefix_distance) {
               prefix_distance = d;

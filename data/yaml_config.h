@@ -82,6 +82,11 @@ class ConfigErrors {
 // absent and optional the output is left untouched (so it keeps the caller's default) and the
 // function returns false without an error. The functions return true exactly when a valid value
 // was stored. A null `errors` is allowed (messages are dropped). No function throws.
+// The largest config text the loaders take (bytes): anything longer is refused before yaml-cpp
+// parses it, so that a file under 1 MiB is read or refused within the readers' budget
+// (docs/errors.md, "Resource limits").
+inline constexpr size_t kMaxConfigBytes = 64 * 1024;
+
 class YamlMap {
  public:
   // An empty mapping with no file name; every required read reports a missing key.

@@ -87,6 +87,26 @@ class CsvIoTest : public ::testing::Test {
 // ---------------------------------------------------------------------------------------------
 // Writing and round trips.
 
+// The readers' budget (docs/errors.md, "Resource limits"): a table wider than kMaxCsvColumns is
+// refused with the count and the limit before any column is filled; exactly the limit is read.
+// Catches the cap dropped (a 1 MiB header of 500k columns cost 0.4 s and 64 MB) or off by one.
+TEST_F(CsvIoTest, TablesWiderThanTheColumnLimitAreRefused) {
+  const auto row = [](size_t n, const char* field) {
+    std::string line;
+    for (size_t c = 0; c < n; ++c) line += (c ? "," : "") + std::string(field);
+    return line + "\n";
+  };
+  CsvTable table;
+  std::string error;
+  ASSERT_TRUE(ReadText(row(kMaxCsvColumns, "1") + row(kMaxCsvColumns, "2"), &table, &error))
+      << error;
+  EXPECT_EQ(table.columns.size(), kMaxCsvColumns);
+  EXPECT_FALSE(ReadText(row(kMaxCsvColumns + 1, "1"), &table, &error));
+  EXPECT_NE(error.find("line 1 has 1025 columns, over the limit of 1024"), std::string::npos)
+      << error;
+  EXPECT_EQ(table.columns.size(), kMaxCsvColumns) << "the table was changed on failure";
+}
+
 TEST_F(CsvIoTest, WritesHeaderAndShortestRoundTripNumbers) {
   CsvTable table;
   table.header = {"time_s", "drive_end_g"};

@@ -42,19 +42,32 @@ TEST(ParallelForTest, SeveralWorkersRunOnOtherThreads) {
 TEST(ParallelForTest, AWorkersExceptionIsRethrownToTheCaller) {
   for (int workers : {1, 2, 4}) {
     SCOPED_TRACE(workers);
-    std::atomic<int> ran(0);
     try {
       ParallelFor(1000, workers, [&](size_t i) {
-        ++ran;
         if (i == 3) throw std::runtime_error("index 3 failed");
       });
       ADD_FAILURE() << "no exception reached the caller";
     } catch (const std::runtime_error& e) {
       EXPECT_EQ(std::string(e.what()), "index 3 failed");
     }
-    // The others stop taking new indices once one has thrown (each worker may finish the index
-    // it holds).
-    EXPECT_LT(ran.load(), 1000);
+  }
+}
+
+// Once a body has thrown, no worker takes a new index: when every body throws, at most one index
+// per worker runs (the one each may hold when the first throws). Without the stop flag all 1000
+// would run.
+TEST(ParallelForTest, NoNewIndexIsTakenAfterAnException) {
+  for (int workers : {1, 2, 4}) {
+    SCOPED_TRACE(workers);
+    std::atomic<int> ran(0);
+    EXPECT_THROW(ParallelFor(1000, workers,
+                             [&](size_t) {
+                               ++ran;
+                               throw std::runtime_error("every index fails");
+                             }),
+                 std::runtime_error);
+    EXPECT_GE(ran.load(), 1);
+    EXPECT_LE(ran.load(), workers);
   }
 }
 

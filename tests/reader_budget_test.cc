@@ -208,23 +208,9 @@ struct OverBudget {
   long kib;
 };
 constexpr OverBudget kOverBudgetToday[] = {
-    // csv_io: a 1 MiB header of 500k columns (0.3-0.4 s, 64 MB).
-    {"one_row_many_columns", 1.2, 192 * 1024},
-    // csv_io / recording: 1 MiB of one-character rows, 520k samples, read (0.15-0.25 s).
+    // csv_io / recording: 1 MiB of one-character rows, 520k samples, read (0.15-0.25 s of CPU
+    // on a loaded machine): a real read of that many samples, not a refusal.
     {"short_rows", 0.8, 96 * 1024},
-    // yaml-cpp: 60k keys in 512 KiB (0.5-0.7 s, 75 MB; 1 MB: 1.0-1.4 s, 136-146 MB).
-    {"sidecar many_keys", 2.0, 256 * 1024},
-    {"config many_keys", 2.0, 256 * 1024},
-    {"bearing many_keys", 4.0, 384 * 1024},
-    // yaml-cpp parses all 57k documents before the loader can refuse the second.
-    {"config many_documents", 3.0, 384 * 1024},
-    {"bearing many_documents", 3.0, 384 * 1024},
-    // yaml-cpp scanning a 1 MB scalar (0.13-0.22 s).
-    {"sidecar long_value", 0.8, 96 * 1024},
-    {"config long_scalar", 0.8, 96 * 1024},
-    {"bearing long_scalar", 0.8, 96 * 1024},
-    {"config long_number", 0.8, 96 * 1024},
-    {"bearing long_number", 0.8, 96 * 1024},
 };
 
 // The interim bound of `what`, or the budget.

@@ -105,6 +105,26 @@ TEST_F(YamlConfigTest, LoadsFileAndReportsItsName) {
   EXPECT_EQ(map.Where("absent"), path + ":1:1");
 }
 
+// The readers' budget (docs/errors.md, "Resource limits"): a config over kMaxConfigBytes is
+// refused with its size and the limit before yaml-cpp parses it (1 MB of keys cost yaml-cpp
+// 1.0-1.4 s and 140 MB); one at the limit is read. Catches the cap dropped or off by one.
+TEST_F(YamlConfigTest, ConfigsOverTheSizeLimitAreRefusedBeforeParsing) {
+  const std::string head = "name: SKF 6205\n#";
+  std::string at_limit = head + std::string(kMaxConfigBytes - head.size() - 1, 'x') + "\n";
+  ASSERT_EQ(at_limit.size(), kMaxConfigBytes);
+  YamlMap map;
+  std::string error;
+  EXPECT_TRUE(YamlMap::LoadFile(Write("at.yaml", at_limit), &map, &error)) << error;
+  EXPECT_EQ(map.Keys(), (std::vector<std::string>{"name"}));
+  const std::string over = at_limit + "#\n";
+  EXPECT_FALSE(YamlMap::LoadFile(Write("over.yaml", over), &map, &error));
+  EXPECT_NE(error.find("over.yaml: config file is 65538 bytes, over the limit of 65536"),
+            std::string::npos)
+      << error;
+  EXPECT_FALSE(YamlMap::LoadString(over, "s.yaml", &map, &error));
+  EXPECT_NE(error.find("s.yaml: config file is 65538 bytes"), std::string::npos) << error;
+}
+
 TEST_F(YamlConfigTest, MissingFileNamesTheFile) {
   const std::string path = (dir_ / "no_such_rig.yaml").string();
   YamlMap map;
