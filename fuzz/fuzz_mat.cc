@@ -1,18 +1,19 @@
 // libFuzzer target: the .mat recording reader (data/recording.h, data/mat_io.h via matio) on
 // arbitrary bytes, for each channel. It must return true or false with a message, never crash,
-// leak or read out of bounds (ASan, UBSan); a success must hold finite samples and a positive rate.
+// leak, throw or read out of bounds (ASan, UBSan); a success must hold finite samples and a positive rate.
 #include "data/recording.h"
 #include "fuzz/fuzz_util.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace bearingcal;
-  const std::string path = WriteFuzzFile("input.mat", data, size);
-  for (const char* channel : {"DE", "FE", "BA"}) {
-    ReadOptions options;
-    options.channel = channel;
-    Recording rec;
-    std::string error;
-    CheckReadOutcome(ReadRecording(path, options, &rec, &error), rec, error);
-  }
-  return 0;
+  return RunFuzzInput([&] {
+    const std::string path = WriteFuzzFile("input.mat", data, size);
+    for (const char* channel : {"DE", "FE", "BA"}) {
+      ReadOptions options;
+      options.channel = channel;
+      Recording rec;
+      std::string error;
+      CheckReadOutcome(ReadRecording(path, options, &rec, &error), rec, error);
+    }
+  });
 }
