@@ -383,6 +383,7 @@ done 3<<<"$records"
 
 end=$(date +%s)
 cmdline="bash scripts/mutate.sh${*:+ $*}"
+[[ "$source_mode" == head ]] && cmdline="MUTATE_SOURCE=head $cmdline"
 {
   echo "# Mutation check"
   echo
