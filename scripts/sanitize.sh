@@ -6,7 +6,9 @@
 #   2. runs the sanitizer test subset: every reader and config loader (whole test binaries), the
 #      signal chain, the calibration path (a twin fit, autodiff against central differences,
 #      fault injection), reports, batch manifests and the command line;
-#   3. runs scripts/fuzz.sh (seed corpora from the real records, FUZZ_SECONDS per target).
+#   3. runs scripts/fuzz.sh (seed corpora from the real records, FUZZ_SECONDS or FUZZ_RUNS per
+#      target, under per-input limits near the readers' budget: 2 s, 64 MB in one allocation;
+#      FUZZ_TIMEOUT, FUZZ_MALLOC_MB, FUZZ_RSS_MB). Its campaign mode is run by hand, not here.
 # Environment: SANITIZE_BUILD_DIR (default build-sanitize), FUZZ_SECONDS (default 60; 0 skips the
 # fuzzing), JOBS, BEARINGCAL_DATA_DIR.
 set -euo pipefail
