@@ -100,6 +100,30 @@ TEST(FaultAnalysisTest, OuterRaceFamilyWithSlipIsFoundAndItsSlipMeasured) {
   }
 }
 
+// A line's SNR is 20·log10(height / floor) with the floor the MEDIAN of the bins around it (rule
+// 5), which tall spurs in the floor window do not move. On a flat floor with a line 1000× above it
+// exactly on a bin, the SNR is 60 dB; eight spurs of 50× the floor 10–24 Hz away (inside the
+// floor window, outside the search window) leave it there. Catches the floor taken as a mean (it
+// would read 54.9 dB), 10·log10 for 20·log10 (30 dB), or the search window counted in the floor.
+TEST(FaultAnalysisTest, SnrIsTheLineOverTheMedianFloorWhateverTheSpurs) {
+  Spectrum s(1);
+  std::vector<double>& a = s.values();
+  for (size_t k = 1; k < a.size(); ++k) a[k] = kFloor;
+  const FaultFrequencySet f = Skf6205At1797();
+  const size_t line = static_cast<size_t>(std::lround(f.bpfo_hz / kDf));
+  a[line] = 1000.0 * kFloor;
+  for (int j = 0; j < 4; ++j) {
+    a[line + 100 + 40 * j] = 50.0 * kFloor;
+    a[line - 100 - 40 * j] = 50.0 * kFloor;
+  }
+  const FaultDiagnosis d = Analyze(s);
+  const PeakFinding* p = Find(d, "bpfo", 1);
+  ASSERT_NE(p, nullptr);
+  EXPECT_NEAR(p->found_hz, line * kDf, 1e-9);
+  EXPECT_NEAR(p->amplitude, 1000.0 * kFloor, 1e-12);
+  EXPECT_NEAR(p->snr_db, 60.0, 1e-9);
+}
+
 TEST(FaultAnalysisTest, InnerRaceWithShaftSidebandsIsDiagnosed) {
   const FaultFrequencySet f = Skf6205At1797();
   Spectrum s(2);
