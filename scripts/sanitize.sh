@@ -30,7 +30,7 @@ CC=clang CXX=clang++ cmake -S "$root" -B "$bd" -DCMAKE_BUILD_TYPE=Debug \
 targets=(mat_io_test csv_io_test recording_test yaml_config_test config_loader_test sha256_test
          fft_test envelope_test quality_test fault_analysis_test band_selection_test
          calibrate_test uncertainty_test calibration_report_test batch_manifest_test cli_test
-         bearingcal fuzz_mat fuzz_csv fuzz_yaml make_fuzz_seeds)
+         features_test parallel_test hostile_paths_test bearingcal fuzz_mat fuzz_csv fuzz_yaml make_fuzz_seeds)
 cmake --build "$bd" -j "$jobs" --target "${targets[@]}"
 built=$(date +%s)
 echo "sanitize: built in $((built - start)) s"
@@ -43,6 +43,7 @@ runs=(
   "mat_io_test" "csv_io_test" "recording_test" "yaml_config_test" "config_loader_test"
   "sha256_test" "fft_test" "envelope_test" "quality_test" "fault_analysis_test"
   "band_selection_test" "uncertainty_test" "calibration_report_test" "batch_manifest_test"
+  "features_test" "parallel_test" "hostile_paths_test"
   "calibrate_test ParametersTest.*:TwinFixture.Features*:TwinFixture.AutodiffJacobian*:TwinFixture.AFailingSimulation*:TwinFixture.NaN*:TwinFixture.Dropout*:CalibrationConfigTest.BadConfigs*"
   "cli_test CliTest.Help*:CliTest.Frequencies*:CliTest.Simulate*:CliTest.Diagnose*:CliTest.Envelope*:CliTest.Check*:CliTest.CalibrateBad*:CliTest.MatVersions*:CliTest.IncludeCycles*:CliTest.OutputFolder*"
 )
