@@ -556,6 +556,15 @@ bool CheckYamlText(const std::string& text, const std::string& path, std::string
       return fail(std::string("control character ") + hex + " is not allowed in a YAML "
                   "config (is this a binary file?)");
     } else if (c == '\n') {
+      // yaml-cpp 0.7 never returns on some flow collections left open across lines (a campaign
+      // found seven, e.g. "h[[x: 5\n  band: p\n ,shape[b:"): it allocates nodes without end. A
+      // config writes [ ] and { } on one line (every shipped config does), so a flow collection
+      // still open at the end of its line is refused, which keeps yaml-cpp out of that state.
+      if (depth > 0) {
+        return fail("a '[' or '{' on this line is not closed on it; write a flow collection on "
+                    "one line (e.g. {name: radial_load, lower: 100, upper: 3000}), or use block "
+                    "style ('- item' lines)");
+      }
       // A line ending in a block-scalar indicator (key: |, - >-, …) opens free text below it.
       if (last_significant != std::string::npos && depth == 0 && quote == 0 && block_indent < 0) {
         size_t b = last_significant;
@@ -606,6 +615,10 @@ bool CheckYamlText(const std::string& text, const std::string& path, std::string
       ++column;
     }
     i += length;
+  }
+  if (depth > 0) {
+    return fail("a '[' or '{' on the last line is not closed; write a flow collection on one "
+                "line, or use block style ('- item' lines)");
   }
   // yaml-cpp 0.7 never returns when a document's first token is ',' (found by fuzzing: a file
   // holding just "," hangs it). Refused here.

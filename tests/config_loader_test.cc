@@ -690,9 +690,13 @@ TEST_F(ConfigLoaderTest, SeveralErrorsAllReported) {
 }
 
 TEST_F(ConfigLoaderTest, SyntaxErrorAndEmptyFile) {
-  std::string message = LoadError(Write("syntax.yaml", "bearing: a\n  b: [\n"));
+  std::string message = LoadError(Write("syntax.yaml", "bearing: a\n  b: c\n"));
   EXPECT_TRUE(HasText(message, "syntax.yaml:2:"));
   EXPECT_TRUE(HasText(message, "YAML syntax error"));
+  // A flow collection left open at the end of its line is refused before yaml-cpp sees it.
+  message = LoadError(Write("open.yaml", "bearing: a\n  b: [\n"));
+  EXPECT_TRUE(HasText(message, "open.yaml:2:"));
+  EXPECT_TRUE(HasText(message, "is not closed on it"));
   message = LoadError(Write("empty.yaml", ""));
   EXPECT_TRUE(HasText(message, "empty.yaml"));
   EXPECT_TRUE(HasText(message, "empty"));

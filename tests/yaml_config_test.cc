@@ -200,14 +200,48 @@ TEST_F(YamlConfigTest, ControlCharactersNonUtf8AndDeepNestingAreRefused) {
         << error;
   }
   EXPECT_NE(error.find("g.yaml:2:3:"), std::string::npos) << error;
-  // A ',' beginning a line inside a flow collection, a quoted string or a block scalar is text.
-  ASSERT_TRUE(YamlMap::LoadString("b: [1\n  , 2]\nnote: |\n  , free text\n  more\nc: 3\n", "h.yaml",
+  // A ',' beginning a line inside a block scalar is text.
+  ASSERT_TRUE(YamlMap::LoadString("b: [1, 2]\nnote: |\n  , free text\n  more\nc: 3\n", "h.yaml",
                                   &m, &error))
       << error;
+  // A flow collection left open at the end of its line is refused (yaml-cpp 0.7 allocates
+  // without end on some of them: the seven fuzz_yaml/yaml-timeout-* regression inputs), with or
+  // without a ',' beginning the next line, and at the end of the text.
+  for (const char* text : {"b: [1\n  , 2]\n", "b: {x: 1,\n  y: 2}\n", "a: 1\nb: [[1]\n",
+                           "a: 1\nb: [1"}) {
+    EXPECT_FALSE(YamlMap::LoadString(text, "f.yaml", &m, &error)) << text;
+    EXPECT_NE(error.find("is not closed"), std::string::npos) << error;
+  }
+  EXPECT_NE(error.find("f.yaml:2:"), std::string::npos) << error;
+  // Brackets inside quotes or comments do not open a collection.
+  ASSERT_TRUE(YamlMap::LoadString("a: \"[\"  # {\nb: '{'\n", "q.yaml", &m, &error)) << error;
   // UTF-8, tabs inside values, brackets in quotes and comments are text.
   ASSERT_TRUE(YamlMap::LoadString("name: \"Kugellager \xc3\xa4 [[[\"  # {{{ \nb: [1, [2]]\r\n",
                                   "e.yaml", &m, &error))
       << error;
+}
+
+// Every regression input of the YAML fuzz target (tests/fuzz_regressions/fuzz_yaml/: inputs on
+// which yaml-cpp 0.7 never returned, or that crashed a loader) is refused with a located message;
+// a hang here is the ctest timeout.
+TEST_F(YamlConfigTest, EveryFuzzRegressionInputIsRefused) {
+  const fs::path dir = fs::path(BEARINGCAL_SOURCE_DIR) / "tests" / "fuzz_regressions" / "fuzz_yaml";
+  std::error_code ec;
+  int count = 0;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    SCOPED_TRACE(entry.path().string());
+    YamlMap m;
+    std::string error;
+    const bool loaded = YamlMap::LoadFile(entry.path().string(), &m, &error);
+    // The long-path crash input is for the config loaders (hostile_paths_test holds it).
+    if (entry.path().filename().string().rfind("yaml-crash-", 0) != 0) {
+      EXPECT_FALSE(loaded);
+      EXPECT_NE(error.find(entry.path().string() + ":"), std::string::npos) << error;
+    }
+    ++count;
+  }
+  EXPECT_FALSE(ec) << ec.message();
+  EXPECT_GE(count, 12);
 }
 
 TEST_F(YamlConfigTest, EmptyFileIsRejected) {
