@@ -45,8 +45,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
-
 // "FILE:LINE:COL" from 0-based line and column; parts that are unknown (< 0) are left out.
 std::string Loc(const std::string& file, int line, int column) {
   if (line < 0) return file;
