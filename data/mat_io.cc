@@ -226,10 +226,13 @@ class InflateSource : public ByteSource {
   InflateSource(int fd, uint64_t in_offset, uint64_t in_size)
       : fd_(fd), in_offset_(in_offset), in_left_(in_size) {
     std::memset(&z_, 0, sizeof z_);
-    ok_ = inflateInit(&z_) == Z_OK;
+    initialized_ = inflateInit(&z_) == Z_OK;
+    ok_ = initialized_;
   }
+  // The stream is ended whatever happened since (a data error clears ok_, not initialized_: the
+  // campaign's leak of 21 KiB per damaged compressed variable).
   ~InflateSource() override {
-    if (ok_) inflateEnd(&z_);
+    if (initialized_) inflateEnd(&z_);
   }
   InflateSource(const InflateSource&) = delete;
   InflateSource& operator=(const InflateSource&) = delete;
@@ -276,6 +279,7 @@ class InflateSource : public ByteSource {
   uint64_t in_offset_;
   uint64_t in_left_;
   z_stream z_;
+  bool initialized_ = false;
   bool ok_ = false;
   bool ended_ = false;
   uint64_t pos_ = 0;
