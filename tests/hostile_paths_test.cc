@@ -537,31 +537,59 @@ TEST_F(HostilePathsTest, YamlFuzzCrashInput) {
   // A calibration config (without its `model:`) whose validation_records[1].path has a
   // component of 427 bytes: the fuzz target, and calibrate, aborted on std::filesystem::exists's
   // exception (exit 134, core dump). `check` reads it as a run config (it has no `model:`), so
-  // the same text with a `model:` line is checked too: that is the crash of `check`.
+  // the same text with a `model:` line is checked too: that is the crash of `check`. Its path is
+  // a double-quoted scalar that runs over several lines inside a flow mapping, which the loader
+  // now refuses before yaml-cpp sees it (a flow collection left open across lines made yaml-cpp
+  // 0.7 loop: the yaml-timeout-* regression inputs). So the same config with that mapping
+  // joined onto one line (the same value: YAML folds the line breaks into spaces) is what
+  // reaches the path check.
   const std::string input =
       SourceDir() + "/tests/fuzz_regressions/fuzz_yaml/yaml-crash-9f2984c6aec1.yaml";
   ASSERT_TRUE(fs::exists(input));
-  const std::string with_model =
-      Write("with_model.yaml", "model: " + YamlQuoted(Config("runs/cwru_131_outer_007.yaml")) +
-                                   "\n" + ReadFile(input));
+  const std::string text = ReadFile(input);
+  std::string joined;
+  {
+    std::istringstream lines(text);
+    std::string line;
+    bool open = false;
+    while (std::getline(lines, line)) {
+      if (open) {
+        const size_t first = line.find_first_not_of(' ');
+        joined += " " + (first == std::string::npos ? std::string() : line.substr(first));
+      } else {
+        if (!joined.empty()) joined += "\n";
+        joined += line;
+      }
+      // The mapping opens at `- {path: "armonics: 5` and closes after `133.mat", channel: DE}`
+      // (the quoted value holds further { } of its own).
+      if (line.find("{path: \"armonics") != std::string::npos) open = true;
+      if (open && line.find("133.mat\", channel: DE}") != std::string::npos) open = false;
+    }
+    joined += "\n";
+  }
+  ASSERT_NE(joined, text);
+  const std::string model = "model: " + YamlQuoted(Config("runs/cwru_131_outer_007.yaml")) + "\n";
+  const std::string with_model = Write("with_model.yaml", model + text);
+  const std::string one_line = Write("one_line.yaml", model + joined);
+  const std::string kOpenFlow = "a '[' or '{' on this line is not closed on it";
+  const std::string kLongName =
+      "key 'validation_records[1].path' = 'armonics: 5 band: protrugram";
   struct Case {
     std::vector<std::string> args;
     std::string expected;
   };
   for (const Case& c : std::vector<Case>{
-           {{"check", "--config=" + input}, "unknown key 'validation_records'"},
-           {{"calibrate", "--config=" + input, "--out_dir=out"},
-            "key 'validation_records[1].path' = 'armonics: 5 band: protrugram"},
-           {{"check", "--config=" + with_model},
-            "key 'validation_records[1].path' = 'armonics: 5 band: protrugram"},
-           {{"calibrate", "--config=" + with_model, "--out_dir=out"},
-            "key 'validation_records[1].path' = 'armonics: 5 band: protrugram"}}) {
+           {{"check", "--config=" + input}, kOpenFlow},
+           {{"calibrate", "--config=" + input, "--out_dir=out"}, kOpenFlow},
+           {{"check", "--config=" + with_model}, kOpenFlow},
+           {{"check", "--config=" + one_line}, kLongName},
+           {{"calibrate", "--config=" + one_line, "--out_dir=out"}, kLongName}}) {
     const RunResult r = Run(c.args);
     EXPECT_FALSE(r.timed_out) << r;
     EXPECT_EQ(r.signal, 0) << r;
     EXPECT_EQ(r.exit_code, 2) << r;
     EXPECT_NE(r.err.find(c.expected), std::string::npos) << r;
-    if (c.args[0] == "calibrate" || c.args[1] == "--config=" + with_model) {
+    if (c.expected == kLongName) {
       EXPECT_NE(r.err.find("a component of the path is 427 bytes long, over the limit of 255 "
                            "bytes per file name (NAME_MAX)"),
                 std::string::npos)
