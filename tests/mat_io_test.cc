@@ -262,7 +262,7 @@ TEST_F(MatIoTest, TruncatedThenZeroExtendedFileIsRejected) {
   EXPECT_NE(error.find(path), std::string::npos) << error;
 }
 
-// Found by fuzzing (tests/fuzz_regressions/fuzz_mat): a dimensions tag claiming 4 GiB inside a
+// Found by fuzzing (tests/fuzz_regressions/fuzz_mat; inputs are kept there without the .mat extension, so that no .mat file is tracked): a dimensions tag claiming 4 GiB inside a
 // small variable made matio allocate 8 GiB. The structure check refuses it first, as it refuses
 // dimensions whose product no data could fill and a compressed variable that claims more than
 // its compressed bytes can inflate to.
@@ -335,12 +335,12 @@ TEST_F(MatIoTest, FuzzFindingsOfTheClassAreRefusedWithTheReason) {
     const char* reason;
   };
   const Finding findings[] = {
-      {"mat-slow-unit-a34a45fc2302.mat",
+      {"mat-slow-unit-a34a45fc2302",
        "has type 51 stored big-endian, but its M digit says little-endian"},
-      {"mat-timeout-65c0a8d18907.mat",
+      {"mat-timeout-65c0a8d18907",
        "has type 51 stored big-endian, but its M digit says little-endian"},
-      {"mat-timeout-8c3f49d3d7fc.mat", "its Level 5 header has the version 0x0120, not 0x0100"},
-      {"mat-timeout-f0469f789ead.mat", "its Level 5 header has the version 0x0120, not 0x0100"},
+      {"mat-timeout-8c3f49d3d7fc", "its Level 5 header has the version 0x0120, not 0x0100"},
+      {"mat-timeout-f0469f789ead", "its Level 5 header has the version 0x0120, not 0x0100"},
   };
   for (const Finding& f : findings) {
     const std::string path = RegressionInput(f.file);
@@ -360,11 +360,11 @@ TEST_F(MatIoTest, FuzzFindingsOfTheClassAreRefusedWithTheReason) {
   // The two 140-byte ones, read as Level 4 as matio would: a negative size, a bad flag.
   std::string error;
   std::vector<MatVariableInfo> vars;
-  EXPECT_FALSE(ListMatVariables(RegressionInput("mat-timeout-8c3f49d3d7fc.mat"), &vars, &error));
+  EXPECT_FALSE(ListMatVariables(RegressionInput("mat-timeout-8c3f49d3d7fc"), &vars, &error));
   EXPECT_NE(error.find("read as Level 4, the header at byte 0 has a negative dimension"),
             std::string::npos)
       << error;
-  EXPECT_FALSE(ListMatVariables(RegressionInput("mat-timeout-f0469f789ead.mat"), &vars, &error));
+  EXPECT_FALSE(ListMatVariables(RegressionInput("mat-timeout-f0469f789ead"), &vars, &error));
   EXPECT_NE(error.find("has the imaginary flag"), std::string::npos) << error;
 }
 
