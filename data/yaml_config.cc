@@ -17,6 +17,7 @@
 #include <set>
 #include <sstream>
 #include <system_error>
+#include <unordered_map>
 #include <utility>
 
 #include "data/file_util.h"
@@ -30,6 +31,16 @@ struct YamlMap::Record {
   std::set<std::string> length_stems;
   std::set<std::string> duplicates_reported;
   std::map<std::string, std::shared_ptr<Record>> children;  // By key, or "key[i]" for lists.
+  // The map's scalar keys, built on the first Find: each occurrence's value and position, in
+  // document order. A loader asks a map for 10-40 keys; a scan of yaml-cpp's node list per
+  // question (each step allocating Node handles) was a tenth of fuzz_yaml's time.
+  struct Occurrence {
+    YAML::Node value;
+    int line = -1;
+    int column = -1;
+  };
+  bool indexed = false;
+  std::unordered_map<std::string, std::vector<Occurrence>> index;
 };
 
 struct YamlMap::Entry {
@@ -115,7 +126,7 @@ std::string Closest(const std::string& word, const std::vector<std::string>& can
   int best_distance = Threshold(word) + 1;
   for (const std::string& c : candidates) {
     if (c == word || !MayBeWithin(word, c.size(), best_distance)) continue;
-    const int d = EditDistance(word, c);
+    const int d = EditDistance(word, c, best_distance - 1);
     if (d < best_distance) {
       best_distance = d;
       best = c;
@@ -313,20 +324,38 @@ std::string ConfigErrors::ToString() const {
 // ---------------------------------------------------------------------------------------------
 // Free functions
 
-int EditDistance(const std::string& a, const std::string& b) {
-  const std::string x = Lower(a), y = Lower(b);
-  std::vector<int> row(y.size() + 1);
-  for (size_t j = 0; j <= y.size(); ++j) row[j] = static_cast<int>(j);
-  for (size_t i = 1; i <= x.size(); ++i) {
+int EditDistance(std::string_view a, std::string_view b, int limit) {
+  // One row of the dynamic programme, on the stack for keys of ordinary length: this runs for
+  // every unknown key against every known one, and fuzzing measured its three allocations per
+  // call (and the per-character comparisons) as a tenth of fuzz_yaml's time.
+  constexpr size_t kStackRow = 128;
+  const auto lower = [](char c) {
+    return (c >= 'A' && c <= 'Z') ? static_cast<char>(c - 'A' + 'a') : c;
+  };
+  int stack_row[kStackRow];
+  std::vector<int> heap_row;
+  int* row = stack_row;
+  if (b.size() + 1 > kStackRow) {
+    heap_row.resize(b.size() + 1);
+    row = heap_row.data();
+  }
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = static_cast<int>(j);
+  for (size_t i = 1; i <= a.size(); ++i) {
     int diagonal = row[0];
     row[0] = static_cast<int>(i);
-    for (size_t j = 1; j <= y.size(); ++j) {
+    int row_min = row[0];
+    const char x = lower(a[i - 1]);
+    for (size_t j = 1; j <= b.size(); ++j) {
       const int above = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (x[i - 1] == y[j - 1] ? 0 : 1)});
+      const int substitute = diagonal + (x == lower(b[j - 1]) ? 0 : 1);
+      row[j] = std::min(std::min(above, row[j - 1]) + 1, substitute);
+      row_min = std::min(row_min, row[j]);
       diagonal = above;
     }
+    // Every later entry is at least this row's minimum.
+    if (row_min > limit) return row_min;
   }
-  return row[y.size()];
+  return row[b.size()];
 }
 
 bool ExpandEnvironment(const std::string& text, const std::map<std::string, std::string>& defaults,
@@ -441,6 +470,70 @@ YamlMap& YamlMap::operator=(const YamlMap& other) {
 
 YamlMap::~YamlMap() = default;
 
+namespace {
+
+// The cache of YamlParseCacheScope: the last few texts this thread parsed into a top-level
+// mapping while a scope was open, by path and exact bytes. A tree is shared only by loaders that
+// read it: YamlMap never writes to its node (every operator[] is on a const node), and each load
+// gets its own record of read keys. Per thread, so no tree is shared across threads (yaml-cpp
+// does not say that reading one from two threads is safe). Texts over kMaxCachedBytes are not
+// kept: at yaml-cpp's ~140 bytes of tree per byte of keys, the cache holds at most kEntries *
+// 1.1 MB.
+class ParsedTextCache {
+ public:
+  struct Entry {
+    std::string path;
+    std::string text;
+    YAML::Node top;
+    int line = -1;
+    int column = -1;
+  };
+  static constexpr size_t kEntries = 8;
+  static constexpr size_t kMaxCachedBytes = 8 * 1024;
+
+  const Entry* Find(const std::string& path, const std::string& text) const {
+    if (text.size() > kMaxCachedBytes) return nullptr;
+    for (const Entry& e : entries_) {
+      if (e.text.size() == text.size() && e.path == path && e.text == text) return &e;
+    }
+    return nullptr;
+  }
+
+  void Clear() {
+    entries_.clear();
+    next_ = 0;
+  }
+
+  void Add(const std::string& path, const std::string& text, const YAML::Node& top, int line,
+           int column) {
+    if (text.size() > kMaxCachedBytes) return;
+    Entry e{path, text, YAML::Node(), line, column};
+    e.top.reset(top);
+    if (entries_.size() < kEntries) {
+      entries_.push_back(std::move(e));
+    } else {
+      entries_[next_] = std::move(e);
+      next_ = (next_ + 1) % kEntries;
+    }
+  }
+
+ private:
+  std::vector<Entry> entries_;
+  size_t next_ = 0;  // The oldest entry, replaced next once the cache is full.
+};
+
+struct ThreadCacheState {
+  int scopes = 0;  // Open YamlParseCacheScope objects on this thread.
+  ParsedTextCache cache;
+};
+
+ThreadCacheState& ThreadCache() {
+  thread_local ThreadCacheState state;
+  return state;
+}
+
+}  // namespace
+
 bool YamlMap::LoadFile(const std::string& path, YamlMap* out, std::string* error) {
   std::string ignored;
   if (error == nullptr) error = &ignored;
@@ -508,6 +601,13 @@ bool YamlMap::LoadString(const std::string& text, const std::string& pretend_pat
     return false;
   }
   return LoadText(text, pretend_path, out, error);
+}
+
+YamlParseCacheScope::YamlParseCacheScope() { ++ThreadCache().scopes; }
+
+YamlParseCacheScope::~YamlParseCacheScope() {
+  ThreadCacheState& state = ThreadCache();
+  if (--state.scopes == 0) state.cache.Clear();
 }
 
 namespace {
@@ -586,9 +686,15 @@ bool CheckYamlText(const std::string& text, const std::string& path, std::string
     } else if (!comment) {
       if (block_indent >= 0) block_indent = -1;  // the block scalar has ended
       // yaml-cpp 0.7 loops on a ',' that begins a line in block context (found by fuzzing:
-      // "e\n#\n," hangs it); YAML does not allow one there anyway.
-      if (c == ',' && column == indent + 1 && depth == 0 && quote == 0) {
-        return fail("a line cannot begin with ',' outside [ ] or { }");
+      // "e\n#\n," hangs it); YAML does not allow one there anyway. This scan takes every '"'
+      // for the start of a quoted text, also one inside a plain value, where YAML does not
+      // ("e}/13:.mat\"}\n#\n," hangs it too: a campaign's find), so such a line is refused in
+      // a quoted text as well; YAML allows it there, but no config needs it.
+      if (c == ',' && column == indent + 1 && depth == 0) {
+        if (quote == 0) return fail("a line cannot begin with ',' outside [ ] or { }");
+        return fail("a line cannot begin with ',', not even inside a quoted text that spans "
+                    "lines (a '\"' inside a plain value also reads as one here); move the ',' "
+                    "to the end of the line above, or remove the stray quote");
       }
       if (c != ' ' && c != '\t' && c != '\r') last_significant = i;
       if (quote != 0) {
@@ -671,6 +777,15 @@ bool YamlMap::LoadText(const std::string& text, const std::string& path, YamlMap
              "is this the right file? split a longer batch manifest into several, or shard it)";
     return false;
   }
+  // Inside a YamlParseCacheScope, a text this thread parsed before under the same path is not
+  // parsed again: the same YAML::Node tree, with a fresh record of read keys.
+  ThreadCacheState& state = ThreadCache();
+  ParsedTextCache& cache = state.cache;
+  if (state.scopes == 0) cache.Clear();
+  if (const ParsedTextCache::Entry* hit = cache.Find(path, text)) {
+    *out = YamlMap(hit->top, path, "", hit->line, hit->column, std::make_shared<Record>());
+    return true;
+  }
   if (!CheckYamlText(text, path, error)) return false;
   try {
     std::vector<YAML::Node> docs;
@@ -701,6 +816,7 @@ bool YamlMap::LoadText(const std::string& text, const std::string& path, YamlMap
       return false;
     }
     *out = YamlMap(top, path, "", m.line, m.column, std::make_shared<Record>());
+    if (state.scopes > 0) cache.Add(path, text, top, m.line, m.column);
     return true;
   } catch (const std::exception& e) {
     *error = path + ": cannot parse config file: " + e.what();
@@ -729,30 +845,35 @@ std::string YamlMap::MapLine() const { return Loc(file_, line_, -1); }
 
 bool YamlMap::Find(const std::string& key, Entry* entry) const {
   if (!node_.IsMap()) return false;
-  bool found = false;
-  for (auto it = node_.begin(); it != node_.end(); ++it) {
-    const YAML::Node k = it->first;
-    if (!k.IsScalar() || k.Scalar() != key) continue;
-    const YAML::Mark km = k.Mark();
-    if (found) {
-      entry->duplicate_lines.push_back(km.line);
-      continue;
+  Record& rec = *record_;
+  if (!rec.indexed) {
+    rec.index.clear();
+    for (auto it = node_.begin(); it != node_.end(); ++it) {
+      const YAML::Node k = it->first;
+      if (!k.IsScalar()) continue;
+      const YAML::Mark km = k.Mark();
+      rec.index[k.Scalar()].push_back({it->second, km.line, km.column});
     }
-    found = true;
-    entry->value.reset(it->second);
-    entry->key_line = km.line;
-    entry->key_column = km.column;
-    // A null value has no position of its own (yaml-cpp marks the next token); use the key's.
-    if (entry->value.IsNull()) {
-      entry->value_line = km.line;
-      entry->value_column = km.column;
-    } else {
-      const YAML::Mark vm = entry->value.Mark();
-      entry->value_line = vm.line >= 0 ? vm.line : km.line;
-      entry->value_column = vm.line >= 0 ? vm.column : km.column;
-    }
+    rec.indexed = true;
   }
-  return found;
+  const auto hit = rec.index.find(key);
+  if (hit == rec.index.end()) return false;
+  const std::vector<Record::Occurrence>& all = hit->second;
+  for (size_t i = 1; i < all.size(); ++i) entry->duplicate_lines.push_back(all[i].line);
+  const Record::Occurrence& first = all.front();
+  entry->value.reset(first.value);
+  entry->key_line = first.line;
+  entry->key_column = first.column;
+  // A null value has no position of its own (yaml-cpp marks the next token); use the key's.
+  if (entry->value.IsNull()) {
+    entry->value_line = first.line;
+    entry->value_column = first.column;
+  } else {
+    const YAML::Mark vm = entry->value.Mark();
+    entry->value_line = vm.line >= 0 ? vm.line : first.line;
+    entry->value_column = vm.line >= 0 ? vm.column : first.column;
+  }
+  return true;
 }
 
 bool YamlMap::Has(const std::string& key) const {
@@ -1227,15 +1348,16 @@ void YamlMap::CheckUnknownKeys(ConfigErrors* errors) const {
     const std::string here = key_path_.empty() ? "the top level" : "'" + key_path_ + "'";
     for (auto it = node_.begin(); it != node_.end(); ++it) {
       const YAML::Node k = it->first;
+      const bool scalar = k.IsScalar();
+      if (scalar && rec.read.count(k.Scalar()) != 0) continue;
       const YAML::Mark km = k.Mark();
       const std::string where = Loc(file_, km.line, km.column);
-      if (!k.IsScalar()) {
+      if (!scalar) {
         errors->Add(where + ": keys must be plain names, not " + Describe(k) + " (in " + here +
                     ")");
         continue;
       }
-      const std::string name = k.Scalar();
-      if (rec.read.count(name) != 0) continue;
+      const std::string& name = k.Scalar();
 
       // 1. The closest whole key; 2. a bare length stem; 3. a key missing its '_unit' tail.
       const int threshold = Threshold(name);
@@ -1243,7 +1365,7 @@ void YamlMap::CheckUnknownKeys(ConfigErrors* errors) const {
       std::string direct;
       for (const std::string& c : rec.queried) {
         if (c == name || !MayBeWithin(name, c.size(), direct_distance)) continue;
-        const int d = EditDistance(name, c);
+        const int d = EditDistance(name, c, direct_distance - 1);
         if (d < direct_distance) {
           direct_distance = d;
           direct = c;
@@ -1253,7 +1375,7 @@ void YamlMap::CheckUnknownKeys(ConfigErrors* errors) const {
       std::string stem;
       for (const std::string& s : rec.length_stems) {
         if (!MayBeWithin(name, s.size(), stem_distance)) continue;
-        const int d = EditDistance(name, s);
+        const int d = EditDistance(name, s, stem_distance - 1);
         if (d < stem_distance) {
           stem_distance = d;
           stem = s;
@@ -1270,7 +1392,7 @@ void YamlMap::CheckUnknownKeys(ConfigErrors* errors) const {
         for (const std::string& c : rec.queried) {
           for (size_t p = c.find('_'); p != std::string::npos; p = c.find('_', p + 1)) {
             if (!MayBeWithin(name, p, prefix_distance)) continue;
-            const int d = EditDistance(name, c.substr(0, p));
+            const int d = EditDistance(name, std::string_view(c).substr(0, p), prefix_distance - 1);
             if (d < prefix_distance) {
               prefix_distance = d;
               best = c;

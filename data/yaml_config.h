@@ -50,9 +50,11 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cstddef>
+#include <limits>
 #include <map>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace bearingcal {
@@ -225,8 +227,27 @@ class YamlMap {
   std::shared_ptr<Record> record_;
 };
 
-// Edit (Levenshtein) distance, ignoring ASCII case.
-int EditDistance(const std::string& a, const std::string& b);
+// While an object of this class lives, YamlMap::LoadFile and LoadString on the same thread keep
+// the texts they parse into a mapping (the last 8, each up to 8 KiB) and give a text they saw
+// before, under the same path and with the same bytes, the tree they parsed then instead of
+// parsing it again; every load still gets its own record of read keys, so the unknown-key check
+// is the same. For a program that gives one file to several loaders, or whose configs include the
+// same run config, bearing and rig (the fuzz target of the loaders parsed each input and its
+// includes 5-10 times). Scopes nest; the kept trees are freed when the outermost one ends. Not
+// copyable; open and close it on one thread.
+class YamlParseCacheScope {
+ public:
+  YamlParseCacheScope();
+  ~YamlParseCacheScope();
+  YamlParseCacheScope(const YamlParseCacheScope&) = delete;
+  YamlParseCacheScope& operator=(const YamlParseCacheScope&) = delete;
+};
+
+// Edit (Levenshtein) distance, ignoring ASCII case. With `limit`, a distance over `limit` may be
+// returned as any value over it (the computation stops once every path is longer): the key
+// suggestions only want candidates within a threshold.
+int EditDistance(std::string_view a, std::string_view b,
+                 int limit = std::numeric_limits<int>::max());
 
 // Expands ${VAR} and $VAR (VAR = letter or '_', then letters, digits, '_') in `text` using the
 // environment, then `defaults`; a variable set to the empty string counts as unset. "$$" is a

@@ -8,6 +8,10 @@
 #include "data/recording.h"
 #include "fuzz/fuzz_util.h"
 
+// No allocation stack per malloc (as in fuzz_yaml.cc, whose comment says why): every error is
+// still caught; scripts/fuzz.sh reruns a finding with the stacks. ASAN_OPTIONS overrides it.
+extern "C" const char* __asan_default_options() { return "malloc_context_size=0"; }
+
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace bearingcal;
   return RunFuzzInput([&] {

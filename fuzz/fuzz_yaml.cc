@@ -20,7 +20,16 @@
 //   * ASan's quarantine (freed memory held back to catch a use after free) is 32 MB instead of
 //     256 MB: one input frees well under 1 MB, so a use after free within an input, or the next
 //     few hundred, is still caught, and the allocator no longer walks through 256 MB of fresh
-//     pages (page faults were a quarter of the time). ASAN_OPTIONS overrides it.
+//     pages (page faults were a quarter of the time);
+//   * ASan records no stack for each allocation (malloc_context_size=0; the default unwinds 30
+//     frames into its stack depot on every malloc and free, a fifth of the time under yaml-cpp's
+//     small allocations). Every error is still caught, with the stack where it happens; the
+//     allocation's and free's stacks come back when a finding is rerun with
+//     ASAN_OPTIONS=malloc_context_size=30, which scripts/fuzz.sh does for every finding.
+//   ASAN_OPTIONS overrides both;
+//   * EditDistance (the "did you mean" of every unknown key) stops once it exceeds the best
+//     candidate and allocates nothing (it was a tenth of the time: fuzzed texts are mostly
+//     unknown keys, and each loader suggests against all its keys).
 #include <cstdlib>
 #include <filesystem>
 
@@ -30,7 +39,7 @@
 #include "data/yaml_config.h"
 #include "fuzz/fuzz_util.h"
 
-extern "C" const char* __asan_default_options() { return "quarantine_size_mb=32"; }
+extern "C" const char* __asan_default_options() { return "quarantine_size_mb=32:malloc_context_size=0"; }
 
 namespace {
 
@@ -68,6 +77,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     static unsigned count = 0;
     ++count;
     const std::string& path = InputPath();
+    // The probe and the five loaders read one text, and the loaders' includes (the shipped run
+    // config, bearing and rig) again and again: parsed once per input here. The scope frees the
+    // trees before the input ends, so libFuzzer sees as many frees as mallocs and does not
+    // start a leak check for it.
+    YamlParseCacheScope parse_once;
     std::string error;
     {
       const std::string text(reinterpret_cast<const char*>(data), size);

@@ -90,7 +90,10 @@ finding_row() {
   name=$(basename "$f")
   kind=${name#"$target"-}
   kind=${kind%-*}
-  what=$( (cd "$campaign_dir" && timeout 300 "$bd/fuzz/$target" "${limits[@]}" "$f" 2>&1) \
+  # The targets record no allocation stacks while fuzzing (fuzz/fuzz_yaml.cc says why); the rerun
+  # does, so that the report says where a leaked or freed block came from.
+  what=$( (cd "$campaign_dir" && ASAN_OPTIONS="$ASAN_OPTIONS:malloc_context_size=30" \
+             timeout 300 "$bd/fuzz/$target" "${limits[@]}" "$f" 2>&1) \
           | grep -m1 -E '^(SUMMARY|==[0-9]+== ?ERROR|.*runtime error|.*exception)' \
           | sed 's/^==[0-9]*== *//; s/|/\\|/g' | cut -c1-200 || true)
   echo "| $kind | $target | $f | $(stat -c %s "$f") | ${what:-passes when rerun alone} |"

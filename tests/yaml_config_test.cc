@@ -105,6 +105,72 @@ TEST_F(YamlConfigTest, LoadsFileAndReportsItsName) {
   EXPECT_EQ(map.Where("absent"), path + ":1:1");
 }
 
+// YamlParseCacheScope: inside it a text seen before under the same path gives the same map, but
+// each load keeps its own record of read keys, a changed file or another path is parsed anew, and
+// nothing is kept once the scope ends. Catches a cache keyed by the text alone (the second path's
+// messages would name the first), a stale hit after the file changed, a record shared between
+// loads (the second load's unknown-key check would see the first load's reads), and a refusal
+// cached as a success.
+TEST_F(YamlConfigTest, ParseCacheScopeGivesEachLoadItsOwnRecordAndSeesChanges) {
+  const std::string a = Write("a.yaml", "mass_kg: 2.5\nstifness: 1\n");
+  const std::string b = Write("b.yaml", "mass_kg: 2.5\nstifness: 1\n");
+  const auto unknown = [](const std::string& path, bool read_stiffness) {
+    YamlMap map;
+    std::string error;
+    EXPECT_TRUE(YamlMap::LoadFile(path, &map, &error)) << error;
+    ConfigErrors errors;
+    double value = 0.0;
+    EXPECT_TRUE(map.Get("mass_kg", &value, &errors, true));
+    EXPECT_EQ(value, 2.5);
+    if (read_stiffness) map.Get("stifness", &value, &errors, true);
+    map.CheckUnknownKeys(&errors);
+    return errors.ToString();
+  };
+  const std::string plain_a = unknown(a, false);
+  ASSERT_NE(plain_a.find(a + ":2:1: unknown key 'stifness'"), std::string::npos) << plain_a;
+  {
+    YamlParseCacheScope scope;
+    EXPECT_EQ(unknown(a, true), "");       // this load read the key
+    EXPECT_EQ(unknown(a, false), plain_a);  // this one did not: its own record
+    const std::string plain_b = unknown(b, false);
+    EXPECT_NE(plain_b.find(b + ":2:1: unknown key 'stifness'"), std::string::npos) << plain_b;
+    {
+      YamlParseCacheScope inner;
+      Write("a.yaml", "mass_kg: 3.5\n");
+      YamlMap map;
+      std::string error;
+      ASSERT_TRUE(YamlMap::LoadFile(a, &map, &error)) << error;
+      double value = 0.0;
+      ConfigErrors errors;
+      EXPECT_TRUE(map.Get("mass_kg", &value, &errors, true));
+      EXPECT_EQ(value, 3.5);
+    }
+    // A refused text is refused every time, with its message.
+    YamlMap map;
+    std::string first, second;
+    EXPECT_FALSE(YamlMap::LoadString("a: [1,\n", "c.yaml", &map, &first));
+    EXPECT_FALSE(YamlMap::LoadString("a: [1,\n", "c.yaml", &map, &second));
+    EXPECT_FALSE(first.empty());
+    EXPECT_EQ(first, second);
+    // The same text under another path names that path.
+    ASSERT_TRUE(YamlMap::LoadString("x: 1\n", "d.yaml", &map, &first));
+    ASSERT_TRUE(YamlMap::LoadString("x: 1\n", "e.yaml", &map, &first));
+    EXPECT_EQ(map.Where("x"), "e.yaml:1:1");
+  }
+  // A duplicate key is reported with both lines whether or not the text was cached.
+  for (int pass = 0; pass < 2; ++pass) {
+    YamlParseCacheScope scope;
+    YamlMap map;
+    std::string error;
+    ASSERT_TRUE(YamlMap::LoadString("k: 1\nj: 2\nk: 3\n", "f.yaml", &map, &error));
+    ASSERT_TRUE(YamlMap::LoadString("k: 1\nj: 2\nk: 3\n", "f.yaml", &map, &error));
+    ConfigErrors errors;
+    double value = 0.0;
+    map.Get("k", &value, &errors, true);
+    EXPECT_NE(errors.ToString().find("line 3"), std::string::npos) << errors.ToString();
+  }
+}
+
 // The readers' budget (docs/errors.md, "Resource limits"): a config over kMaxConfigBytes is
 // refused with its size and the limit before yaml-cpp parses it (1 MB of keys cost yaml-cpp
 // 1.0-1.4 s and 140 MB); one at the limit is read. Catches the cap dropped or off by one.
@@ -200,6 +266,18 @@ TEST_F(YamlConfigTest, ControlCharactersNonUtf8AndDeepNestingAreRefused) {
         << error;
   }
   EXPECT_NE(error.find("g.yaml:2:3:"), std::string::npos) << error;
+  // ... also after a '"' that opens no quoted text (inside a plain value) or one that does: the
+  // campaign's find "\ne}/13:.mat\"}\n#\n," hangs yaml-cpp 0.7 as "e\n#\n," does.
+  for (const char* text : {"\ne}/13:.mat\"}\n#\n,", "a: b\"c\n, d", "a: \"x\n, y\""}) {
+    EXPECT_FALSE(YamlMap::LoadString(text, "q.yaml", &m, &error)) << text;
+    EXPECT_NE(error.find("a line cannot begin with ',', not even inside a quoted text"),
+              std::string::npos)
+        << error;
+  }
+  EXPECT_NE(error.find("q.yaml:2:1:"), std::string::npos) << error;
+  // A ',' inside a quoted text on one line, or after the line's start, is text.
+  ASSERT_TRUE(YamlMap::LoadString("a: \"x, y\"\nb: \"p\n  q, r\"\n", "q.yaml", &m, &error))
+      << error;
   // A ',' beginning a line inside a block scalar is text.
   ASSERT_TRUE(YamlMap::LoadString("b: [1, 2]\nnote: |\n  , free text\n  more\nc: 3\n", "h.yaml",
                                   &m, &error))
@@ -944,6 +1022,20 @@ TEST(EditDistanceTest, Values) {
   EXPECT_EQ(EditDistance("stifness", "stiffness"), 1);
   EXPECT_EQ(EditDistance("Mass_KG", "mass_kg"), 0);
   EXPECT_EQ(EditDistance("lbgfs", "lbfgs"), 2);
+  // Symmetric, and the row kept on the heap for long strings gives the same numbers.
+  EXPECT_EQ(EditDistance("sitting", "kitten"), 3);
+  const std::string long_a(300, 'a');
+  std::string long_b = long_a;
+  long_b[10] = 'b';
+  long_b.push_back('c');
+  EXPECT_EQ(EditDistance(long_a, long_b), 2);
+  EXPECT_EQ(EditDistance(long_b, long_a), 2);
+  // A limit: within it the exact distance, over it any value over it.
+  EXPECT_EQ(EditDistance("kitten", "sitting", 3), 3);
+  EXPECT_GT(EditDistance("kitten", "sitting", 2), 2);
+  EXPECT_GT(EditDistance("abcdef", "uvwxyz", 1), 1);
+  EXPECT_EQ(EditDistance("stifness", "stiffness", 1), 1);
+  EXPECT_GT(EditDistance(long_a, std::string(300, 'z'), 5), 5);
 }
 
 TEST(ConfigErrorsTest, CollectsAndMerges) {
