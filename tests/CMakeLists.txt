@@ -83,3 +83,7 @@ bearingcal_add_test(reader_budget_test bearingcal::data ZLIB::ZLIB)
 add_dependencies(reader_budget_test read_probe)
 target_compile_definitions(reader_budget_test PRIVATE
   BEARINGCAL_READ_PROBE="$<TARGET_FILE:read_probe>")
+
+# report.json of the twin and of calibrate_131.yaml against tests/golden/ (issue 11: the
+# architecture step changes no number).
+bearingcal_add_test(report_golden_test bearingcal::app_lib)
