@@ -37,6 +37,7 @@ add_subdirectory(model)
 add_subdirectory(data)
 add_subdirectory(signal)
 add_subdirectory(calibrate)
+add_subdirectory(workflows)
 add_subdirectory(reports)
 add_subdirectory(app)
 

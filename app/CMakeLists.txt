@@ -1,10 +1,8 @@
-# The command-line front end. Config loading into the model's structs lives here (app_lib), since
-# it is the one place that sees every layer; gflags are defined only in main.cc.
+# The command-line front end: the subcommands over workflows/ and reports/ (app_lib, so that
+# cli tests call them without a process); gflags are defined only in main.cc.
 add_library(bearingcal_app_lib
-  config_loader.cc
   calibrate_command.cc
   commands.cc
-  diagnose.cc
   studies.cc
   vibration_studies.cc
   batch.cc
@@ -12,7 +10,7 @@ add_library(bearingcal_app_lib
 add_library(bearingcal::app_lib ALIAS bearingcal_app_lib)
 target_include_directories(bearingcal_app_lib PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(bearingcal_app_lib PUBLIC bearingcal::model bearingcal::data bearingcal::signal bearingcal::calibrate
-                      bearingcal::reports
+                      bearingcal::workflows bearingcal::reports
                       nlohmann_json::nlohmann_json)
 target_compile_definitions(bearingcal_app_lib PRIVATE
   BEARINGCAL_VERSION="${PROJECT_VERSION}"

@@ -1,37 +1,5 @@
-// `bearingcal calibrate` and `bearingcal twin`: calibration configs, the runs, report.json.
-//
-// A calibration config (configs/calibrations/*.yaml; every key in docs/configs.md):
-//   model: ../runs/cwru_131_outer_007.yaml  # a run config: bearing, rig, operating point, defect …
-//   records:                            # calibrate only; one or more, fitted jointly
-//     - path: ${BEARINGCAL_DATA_DIR}/131.mat
-//       channel: DE                     # optional (DE)
-//       radial_load_n: 500              # optional: this record's load (else the model's)
-//   validation_records:                 # optional, same form: predicted with the fit, not fitted
-//   calibration:
-//     family: bpfo                      # bpfo | bpfi | bsf2
-//     harmonics: 5
-//     band: protrugram                  # protrugram | kurtogram | LO:HI
-//     segment_s: 1.0
-//     shape_bands: 8
-//     noise_floor_db: 0.25
-//     derivatives: autodiff             # autodiff | central
-//     starts: 8                         # Latin-hypercube multi-start points
-//     start_iterations: 6
-//     refine: 2
-//     max_iterations: 30
-//     seed: 1
-//     threads: 2
-//     slip_jitter_grid_rad: [0.01, 0.05]  # optional: profile the (random) slip jitter on a grid
-//     parameters:                       # the free ones; everything else stays at the model's
-//       - {name: resonator_frequency_hz, lower: 1000, upper: 5900}   # initial: the band centre
-//       - {name: resonator_damping_ratio, initial: 0.05, lower: 0.005, upper: 0.3}
-//   twin:                               # twin only
-//     duration_s: 8                     # the synthetic "measured" record
-//     noise_rms_fraction: 0.2           # white noise RMS / signal RMS
-//     slip_jitter_rad: 0.01
-//     seed: 7
-//     start_offset: 0.3                 # the fit starts at truth·(1 ± 0.3), signs alternating
-//     truth: {resonator_frequency_hz: 3000, resonator_damping_ratio: 0.04}
+// `bearingcal calibrate`, `twin`, `report` and `check`: the subcommands over the calibration
+// workflow (workflows/calibration_config.h has the config and its keys).
 #ifndef BEARINGCAL_APP_CALIBRATE_COMMAND_H_
 #define BEARINGCAL_APP_CALIBRATE_COMMAND_H_
 
@@ -40,51 +8,11 @@
 #include <string>
 #include <vector>
 
-#include "app/config_loader.h"
+#include "workflows/calibration_config.h"
 #include "calibrate/calibration.h"
 #include "nlohmann/json.hpp"
 
 namespace bearingcal {
-
-struct RecordSpec {
-  std::string path, channel = "DE";
-  double radial_load_n = 0;  // 0: the model's
-};
-
-struct ParameterSpec {
-  std::string name;
-  bool has_initial = false;
-  double initial = 0, lower = 0, upper = 0;
-  std::string where;  // "FILE:LINE" of its entry
-};
-
-struct TwinSpec {
-  bool present = false;
-  double duration_s = 8.0, noise_rms_fraction = 0.2, slip_jitter_rad = 0.01, start_offset = 0.3;
-  unsigned seed = 7;
-  std::map<std::string, double> truth;
-};
-
-struct CalibrationConfig {
-  std::string path;
-  RunConfig model;
-  std::vector<RecordSpec> records;
-  std::vector<RecordSpec> validation_records;  // predicted with the fit, not fitted
-  FeatureOptions features;
-  SolveOptions solve;
-  std::vector<ParameterSpec> parameters;
-  // Slip jitter values to profile (a full fit at each; the best kept); empty: the model's.
-  std::vector<double> slip_jitter_grid;
-  // At most this much of each record is read and analysed (its start), s: bounded memory for
-  // long records (calibration.max_record_s).
-  double max_record_s = 120.0;
-  TwinSpec twin;
-};
-
-// Loads and validates a calibration config (every problem reported at once, with file, line and
-// key): unknown keys, unknown parameter names, bounds, a record file that does not exist, a
-// twin truth for a parameter that is not free. Nothing is simulated.
-bool LoadCalibrationConfig(const std::string& path, CalibrationConfig* config, std::string* error);
 
 struct CalibrateArgs {
   std::string config, out_dir;
@@ -110,11 +38,6 @@ int RunReport(const ReportArgs& args, std::ostream& out, std::ostream& err);
 // top-level `model:`), a bearing or rig file, or a batch manifest (top-level `items:`) without
 // simulating anything: every problem with file, line and key.
 int RunCheck(const std::string& config, std::ostream& out, std::ostream& err);
-
-// report.json of a calibration: parameters, fit, amplitude_gap, gap_rms_db, starts, records.
-nlohmann::json CalibrationReportJson(const CalibrationConfig& config,
-                                     const std::vector<CalibrationRecord>& records,
-                                     const CalibrationResult& result);
 
 }  // namespace bearingcal
 

@@ -14,8 +14,9 @@
 #include <sstream>
 #include <vector>
 
-#include "app/config_loader.h"
-#include "app/diagnose.h"
+#include "workflows/run_config.h"
+#include "reports/diagnosis_report.h"
+#include "workflows/diagnosis.h"
 #include "data/recording.h"
 #include "reports/gnuplot.h"
 #include "signal/band_selection.h"

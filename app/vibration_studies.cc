@@ -12,7 +12,7 @@
 #include <thread>
 #include <vector>
 
-#include "app/config_loader.h"
+#include "workflows/run_config.h"
 #include "model/bearing.h"
 #include "model/simulator.h"
 #include "reports/gnuplot.h"

@@ -18,7 +18,7 @@
 // The base run. Every condition starts from one run config (options.config; by default
 // configs/runs/cwru_198_outer_014.yaml: SKF 6205, the 0.014 in outer-race defect at the bottom of
 // the load zone, the Sawalhi-type rig with its resonator at 3.3 kHz, the bearing-load path of
-// MODEL.md §5, slip jitter with a fixed seed) loaded with LoadRunConfig (app/config_loader.h), and
+// MODEL.md §5, slip jitter with a fixed seed) loaded with LoadRunConfig (workflows/run_config.h), and
 // overrides only:
 //   setup.shaft_rpm            the condition's speed;
 //   params.radial_load_n       the condition's load (the load the bearing carries with

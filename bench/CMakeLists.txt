@@ -3,15 +3,15 @@ add_executable(bench_model bench_model.cc)
 target_link_libraries(bench_model PRIVATE bearingcal::model benchmark::benchmark)
 
 add_executable(bench_signal bench_signal.cc)
-target_link_libraries(bench_signal PRIVATE bearingcal::app_lib benchmark::benchmark)
+target_link_libraries(bench_signal PRIVATE bearingcal::workflows benchmark::benchmark)
 target_compile_definitions(bench_signal PRIVATE
   BEARINGCAL_DEFAULT_DATA_DIR="${BEARINGCAL_DEFAULT_DATA_DIR}")
 
 add_executable(bench_calibrate bench_calibrate.cc)
-target_link_libraries(bench_calibrate PRIVATE bearingcal::app_lib benchmark::benchmark)
+target_link_libraries(bench_calibrate PRIVATE bearingcal::workflows benchmark::benchmark)
 target_compile_definitions(bench_calibrate PRIVATE
   BEARINGCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # One calibration evaluation, for instruction counts (scripts/count_calibration_instructions.sh).
 add_executable(evaluate_once evaluate_once.cc)
-target_link_libraries(evaluate_once PRIVATE bearingcal::app_lib)
+target_link_libraries(evaluate_once PRIVATE bearingcal::workflows)

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "app/calibrate_command.h"
+#include "workflows/calibration_config.h"
 #include "benchmark/benchmark.h"
 #include "calibrate/calibration.h"
 

@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "app/diagnose.h"
+#include "workflows/diagnosis.h"
 #include "data/recording.h"
 #include "signal/band_selection.h"
 #include "signal/envelope.h"

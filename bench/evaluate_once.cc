@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "app/calibrate_command.h"
+#include "workflows/calibration_config.h"
 using namespace bearingcal;  // NOLINT: a one-function tool
 
 int main(int argc, char** argv) {

@@ -9,7 +9,7 @@ foreach(target fuzz_mat fuzz_csv fuzz_yaml)
 endforeach()
 target_link_libraries(fuzz_mat PRIVATE bearingcal::data)
 target_link_libraries(fuzz_csv PRIVATE bearingcal::data)
-target_link_libraries(fuzz_yaml PRIVATE bearingcal::app_lib)
+target_link_libraries(fuzz_yaml PRIVATE bearingcal::workflows)
 
 # Seed maker: small cuts of the real records as .mat (CWRU layout) and CSV with sidecar.
 add_executable(make_fuzz_seeds make_fuzz_seeds.cc)

@@ -1,6 +1,6 @@
 // libFuzzer target: every YAML config loader on arbitrary text: a bearing file, a rig file, a run
-// config, a calibration config and a batch manifest (data/yaml_config.h, app/config_loader.h,
-// app/calibrate_command.h, app/batch.h). Each loader must accept or refuse with a message; none
+// config, a calibration config and a batch manifest (data/yaml_config.h, workflows/run_config.h,
+// workflows/calibration_config.h, workflows/batch_manifest.h). Each loader must accept or refuse with a message; none
 // may crash, throw, hang or leak.
 //
 // Layout: the input is written to <scratch>/input/config.yaml, beside copies of the shipped
@@ -33,9 +33,9 @@
 #include <cstdlib>
 #include <filesystem>
 
-#include "app/batch.h"
-#include "app/calibrate_command.h"
-#include "app/config_loader.h"
+#include "workflows/batch_manifest.h"
+#include "workflows/calibration_config.h"
+#include "workflows/run_config.h"
 #include "data/yaml_config.h"
 #include "fuzz/fuzz_util.h"
 

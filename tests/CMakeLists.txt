@@ -29,7 +29,7 @@ bearingcal_add_test(envelope_test bearingcal::signal)
 bearingcal_add_test(band_selection_test bearingcal::signal)
 bearingcal_add_test(fault_analysis_test bearingcal::signal)
 bearingcal_add_test(quality_test bearingcal::signal bearingcal::data)
-bearingcal_add_test(config_loader_test bearingcal::app_lib)
+bearingcal_add_test(config_loader_test bearingcal::workflows)
 bearingcal_add_test(studies_test bearingcal::app_lib)
 bearingcal_add_test(vibration_studies_test bearingcal::app_lib)
 bearingcal_add_test(cli_test bearingcal::app_lib)
@@ -38,7 +38,7 @@ bearingcal_add_test(calibrate_test bearingcal::app_lib)
 bearingcal_add_test(uncertainty_test bearingcal::calibrate)
 bearingcal_add_test(parallel_test bearingcal::calibrate)
 bearingcal_add_test(calibration_report_test bearingcal::reports)
-bearingcal_add_test(diagnose_test bearingcal::app_lib)
+bearingcal_add_test(diagnose_test bearingcal::workflows bearingcal::reports)
 add_dependencies(cli_test bearingcal)
 target_compile_definitions(cli_test PRIVATE BEARINGCAL_EXE="$<TARGET_FILE:bearingcal>")
 
@@ -58,7 +58,7 @@ add_test(NAME batch_test
                  ${PROJECT_SOURCE_DIR} ${BEARINGCAL_DEFAULT_DATA_DIR})
 
 # The angular-contact bearing file is read through the config loader (tests/bearing_test.cc).
-target_link_libraries(bearing_test PRIVATE bearingcal::app_lib)  # LoadBearingFile
+target_link_libraries(bearing_test PRIVATE bearingcal::workflows)  # LoadBearingFile
 
 # Closed-form checks of the absolute response level (issue 16).
 bearingcal_add_test(absolute_level_test bearingcal::model)
@@ -77,7 +77,7 @@ target_compile_definitions(hostile_paths_test PRIVATE BEARINGCAL_EXE="$<TARGET_F
 # does (or a config); reader_budget_test runs it on a few hundred hostile inputs as child
 # processes and checks each one's time and peak memory (wait4 rusage).
 add_executable(read_probe read_probe.cc)
-target_link_libraries(read_probe PRIVATE bearingcal::app_lib)
+target_link_libraries(read_probe PRIVATE bearingcal::workflows)
 find_package(ZLIB REQUIRED)
 bearingcal_add_test(reader_budget_test bearingcal::data ZLIB::ZLIB)
 add_dependencies(reader_budget_test read_probe)

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <string>
 
-#include "app/config_loader.h"
+#include "workflows/run_config.h"
 #include "gtest/gtest.h"
 
 namespace bearingcal {

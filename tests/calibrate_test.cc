@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "app/calibrate_command.h"
-#include "app/config_loader.h"
+#include "workflows/calibration_config.h"
+#include "workflows/run_config.h"
 #include "calibrate/calibration.h"
 #include "calibrate/parameters.h"
 #include "calibrate/uncertainty.h"

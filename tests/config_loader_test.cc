@@ -1,8 +1,8 @@
-// Loading bearing, rig and run configs (app/config_loader.h): every shipped config loads with the
+// Loading bearing, rig and run configs (workflows/run_config.h): every shipped config loads with the
 // values it states, and every bad config is refused with a message that names the file, the line,
 // the key and the fix. Bad configs are written to a fresh temporary directory; they use the shipped
 // bearing and rig files by absolute path unless the test is about those.
-#include "app/config_loader.h"
+#include "workflows/run_config.h"
 
 #include <stdlib.h>
 

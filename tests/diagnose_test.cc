@@ -1,6 +1,8 @@
 // Envelope diagnosis on the real CWRU records (../shared/data/cwru, or $BEARINGCAL_DATA_DIR):
 // the acceptance cases, through the same pipeline the command uses.
-#include "app/diagnose.h"
+#include "workflows/diagnosis.h"
+
+#include "reports/diagnosis_report.h"
 
 #include <cmath>
 #include <cstdio>

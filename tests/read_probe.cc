@@ -11,7 +11,7 @@
 #include <exception>
 #include <string>
 
-#include "app/config_loader.h"
+#include "workflows/run_config.h"
 #include "data/recording.h"
 
 int main(int argc, char** argv) {

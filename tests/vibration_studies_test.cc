@@ -34,7 +34,7 @@
 #include <vector>
 
 #include "app/commands.h"
-#include "app/config_loader.h"
+#include "workflows/run_config.h"
 #include "gtest/gtest.h"
 #include "reports/gnuplot.h"
 

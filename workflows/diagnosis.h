@@ -1,5 +1,5 @@
 // Envelope diagnosis of one recording: band selection, squared envelope spectrum, fault-frequency
-// analysis, and their reports (table, JSON, SVG plot, CSV spectrum).
+// analysis (its JSON, table and plot are in reports/diagnosis_report.h).
 //
 // Pipeline (Randall & Antoni, MSSP 25 (2011) 485–520; Smith & Randall, MSSP 64–65 (2015)):
 //   1. optional cepstrum pre-whitening;
@@ -14,8 +14,8 @@
 //   DiagnoseResult result;
 //   DiagnoseRecording(rec, Skf6205(), DiagnoseOptions(), &result, &error);
 //   // result.diagnosis.fault == "outer_race"
-#ifndef BEARINGCAL_APP_DIAGNOSE_H_
-#define BEARINGCAL_APP_DIAGNOSE_H_
+#ifndef BEARINGCAL_WORKFLOWS_DIAGNOSIS_H_
+#define BEARINGCAL_WORKFLOWS_DIAGNOSIS_H_
 
 #include <functional>
 #include <string>
@@ -23,7 +23,6 @@
 
 #include "data/recording.h"
 #include "model/bearing.h"
-#include "nlohmann/json.hpp"
 #include "signal/band_selection.h"
 #include "signal/envelope.h"
 #include "signal/fault_analysis.h"
@@ -74,14 +73,6 @@ bool DiagnoseRecordingInBlocks(const Recording& recording, int blocks, const Blo
                                const BearingGeometry& bearing, const DiagnoseOptions& options,
                                DiagnoseResult* result, std::string* error);
 
-// The JSON report: record, fs_hz, rpm, band_hz, band_method, fault, confidence,
-// fault_frequencies_hz, peaks, sidebands, evidence, explanation and provenance.
-nlohmann::json DiagnosisJson(const DiagnoseResult& result);
-// A readable table for the terminal.
-std::string DiagnosisTable(const DiagnoseResult& result);
-// The SES with fault-frequency markers and harmonics, as a gnuplot script (plot commands only).
-std::string DiagnosisPlotScript(const DiagnoseResult& result);
-
 }  // namespace bearingcal
 
-#endif  // BEARINGCAL_APP_DIAGNOSE_H_
+#endif  // BEARINGCAL_WORKFLOWS_DIAGNOSIS_H_

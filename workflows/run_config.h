@@ -19,8 +19,8 @@
 //   std::string error;
 //   if (!LoadRunConfig("configs/runs/cwru_131_outer_007.yaml", &run, &error)) { print error; exit 2
 //   } Simulate(run.setup, run.params, run.simulation, &result, &error);
-#ifndef BEARINGCAL_APP_CONFIG_LOADER_H_
-#define BEARINGCAL_APP_CONFIG_LOADER_H_
+#ifndef BEARINGCAL_WORKFLOWS_RUN_CONFIG_H_
+#define BEARINGCAL_WORKFLOWS_RUN_CONFIG_H_
 
 #include <string>
 
@@ -60,4 +60,4 @@ std::string DefaultConfigDir();
 
 }  // namespace bearingcal
 
-#endif  // BEARINGCAL_APP_CONFIG_LOADER_H_
+#endif  // BEARINGCAL_WORKFLOWS_RUN_CONFIG_H_

@@ -1,4 +1,4 @@
-#include "app/config_loader.h"
+#include "workflows/run_config.h"
 
 #include <cmath>
 #include <filesystem>

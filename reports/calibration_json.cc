@@ -1,0 +1,220 @@
+#include "reports/calibration_json.h"
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <string>
+
+#ifndef BEARINGCAL_VERSION
+#define BEARINGCAL_VERSION "dev"
+#endif
+
+namespace bearingcal {
+
+using nlohmann::json;
+
+json CalibrationReportJson(const CalibrationConfig& config,
+                           const std::vector<CalibrationRecord>& records,
+                           const CalibrationResult& r) {
+  json params = json::array();
+  bool gain_free = false;
+  const UncertaintyReport& u = r.uncertainty;
+  for (size_t i = 0; i < r.parameters.size(); ++i) {
+    const ParameterEstimate& e = r.parameters[i];
+    gain_free = gain_free || e.spec.id == ParameterId::kSensorGain;
+    json flags = json::array();
+    if (i < u.parameters.size()) {
+      const ParameterUncertainty& pu = u.parameters[i];
+      if (pu.at_bound) flags.push_back("at_bound");
+      if (pu.not_moved) flags.push_back("not_moved");
+      if (pu.not_pinned) flags.push_back("not_pinned");
+      if (pu.dead) flags.push_back("dead");
+    }
+    params.push_back({{"name", e.spec.name},
+                      {"relative_error",
+                       i < u.parameters.size() ? json(u.parameters[i].relative_error) : json(nullptr)},
+                      {"std_error_scaled",
+                       i < u.parameters.size() ? json(u.parameters[i].std_error_scaled) : json(nullptr)},
+                      {"flags", flags},
+                      {"unit", e.spec.unit},
+                      {"free", true},
+                      {"initial", e.spec.initial},
+                      {"lower", e.spec.lower},
+                      {"upper", e.spec.upper},
+                      {"value", e.value},
+                      {"std_error", e.std_error},
+                      {"ci95_low", e.ci95_low},
+                      {"ci95_high", e.ci95_high},
+                      {"bootstrap_std", e.bootstrap_std},
+                      {"bootstrap_ci95", {e.bootstrap_low, e.bootstrap_high}},
+                      {"at_bound", e.at_bound}});
+  }
+  if (!records.empty()) {
+    for (const ParameterInfo& info : AllParameters()) {
+      // Fixed ones only; a field a free parameter sets (k_r when f_r is free) is not fixed.
+      bool covered = false;
+      for (const ParameterEstimate& e : r.parameters) covered = covered || SharesField(e.spec.id, info.id);
+      if (covered) continue;
+      const double v = CurrentValue(info.id, records.front().base,
+                                    records.front().contact_stiffness_base);
+      params.push_back({{"name", info.name}, {"unit", info.unit}, {"free", false},
+                        {"initial", v}, {"value", v}, {"std_error", nullptr},
+                        {"ci95_low", nullptr}, {"ci95_high", nullptr}});
+    }
+  }
+  json gap = json::array(), recs = json::array();
+  double sn = 0, sc = 0;
+  int count = 0;
+  for (size_t i = 0; i < r.records.size(); ++i) {
+    const RecordFit& f = r.records[i];
+    for (size_t k = 0; k < f.measured_db.size(); ++k) {
+      const double nom = k < f.nominal_db.size() ? f.nominal_db[k] : NAN;
+      const double cal = k < f.calibrated_db.size() ? f.calibrated_db[k] : NAN;
+      gap.push_back({{"record", f.name}, {"harmonic", k + 1}, {"measured_db", f.measured_db[k]},
+                     {"sigma_db", f.sigma_db[k]}, {"nominal_db", nom}, {"calibrated_db", cal},
+                     {"residual_db", f.measured_db[k] - cal},
+                     {"residual_sigma", (f.measured_db[k] - cal) / f.sigma_db[k]}});
+      sn += (f.measured_db[k] - nom) * (f.measured_db[k] - nom);
+      sc += (f.measured_db[k] - cal) * (f.measured_db[k] - cal);
+      ++count;
+    }
+    json attribution = json::array();
+    for (size_t j = 0; j < f.attribution_db.size() && j < r.parameters.size(); ++j) {
+      attribution.push_back({{"parameter", r.parameters[j].spec.name},
+                             {"line_change_db", f.attribution_db[j]}});
+    }
+    json rec = {{"name", f.name},
+                {"ses", {{"frequency_hz", f.ses_frequency_hz},
+                         {"measured", f.ses_measured},
+                         {"nominal", f.ses_nominal},
+                         {"calibrated", f.ses_calibrated},
+                         {"fault_hz_measured", f.fault_hz_measured},
+                         {"fault_hz_model", f.fault_hz_model}}},
+                {"attribution", attribution},
+                {"interaction_db", f.interaction_db},
+                {"gap_rms_nominal_db", f.gap_rms_nominal_db},
+                {"gap_rms_calibrated_db", f.gap_rms_calibrated_db},
+                {"shape_measured_db", f.shape_measured_db},
+                {"shape_nominal_db", f.shape_nominal_db},
+                {"shape_calibrated_db", f.shape_calibrated_db}};
+    if (i < records.size()) {
+      const MeasuredFeatures& m = records[i].features;
+      rec["source"] = m.source;
+      rec["sha256"] = m.sha256;
+      rec["rpm"] = m.rpm;
+      rec["fs_hz"] = m.fs_hz;
+      rec["band_hz"] = {m.band.lo_hz, m.band.hi_hz};
+      rec["band_method"] = m.band.method;
+      rec["segments"] = m.segments;
+      rec["segments_total"] = m.segments_total;
+      rec["record_s"] = m.record_total_s;  // the whole record; segments come from its start
+      json rejected = json::array();
+      for (const MeasuredFeatures::RejectedSegment& s : m.rejected_segments) {
+        rejected.push_back({{"segment", s.index}, {"start_s", s.start_s}, {"end_s", s.end_s},
+                            {"reason", s.reason}});
+      }
+      rec["rejected_segments"] = rejected;
+      rec["nominal_fault_hz"] = m.nominal_fault_hz;
+      rec["tracked_fault_hz"] = m.tracked_fault_hz;
+      rec["radial_load_n"] = records[i].base.radial_load_n;
+    }
+    recs.push_back(rec);
+  }
+  json starts = json::array();
+  for (const StartOutcome& s : r.starts) {
+    starts.push_back({{"start", s.start}, {"final", s.final}, {"cost", s.ok ? json(s.cost) : json(nullptr)},
+                      {"termination", s.termination}, {"iterations", s.iterations}});
+  }
+  json report = {
+      {"tool_version", BEARINGCAL_VERSION},
+      {"config", config.path},
+      {"config_text", [&] {
+         std::ifstream in(config.path);
+         std::ostringstream text;
+         text << in.rdbuf();
+         return text.str();
+       }()},
+      {"model_config", config.model.path},
+      {"parameters", params},
+      {"fit",
+       {{"termination", r.termination},
+        {"converged", r.converged},
+        {"iterations", r.iterations},
+        {"residual_evaluations", r.residual_evaluations},
+        {"jacobian_evaluations", r.jacobian_evaluations},
+        {"cost_initial", r.cost_initial},
+        {"cost_final", r.cost_final},
+        {"num_residuals", r.num_residuals},
+        {"num_parameters", r.parameters.size()},
+        {"derivatives", config.solve.autodiff ? "autodiff" : "central"},
+        {"seed", config.solve.seed},
+        {"wall_s", r.wall_s},
+        {"failed_evaluations", r.failed_evaluations},
+        {"failure_messages", r.failure_messages},
+        {"trace", r.trace}}},
+      {"resonator_scan", [&] {
+         json a = json::array();
+         for (const auto& [f, cost] : r.resonator_scan) {
+           a.push_back({{"frequency_hz", f}, {"cost", std::isfinite(cost) ? json(cost) : json(nullptr)}});
+         }
+         return a;
+       }()},
+      {"amplitude_gap", gap},
+      {"gap_rms_db",
+       {{"nominal", count ? std::sqrt(sn / count) : NAN},
+        {"calibrated", count ? std::sqrt(sc / count) : NAN}}},
+      {"records", recs},
+      {"starts", starts},
+      {"profiles", [&] {
+         json a = json::array();
+         for (const ProfileLikelihood& p : r.profiles) {
+           json costs = json::array();
+           for (double c : p.costs) costs.push_back(std::isfinite(c) ? json(c) : json(nullptr));
+           a.push_back({{"name", p.name}, {"values", p.values}, {"costs", costs},
+                        {"ci95_low", p.low}, {"ci95_high", p.high},
+                        {"low_open", p.low_open}, {"high_open", p.high_open}});
+         }
+         return a;
+       }()},
+      {"bootstrap", {{"resamples", r.bootstrap_values.size()},
+                     {"iterations", config.solve.bootstrap_iterations},
+                     {"values", r.bootstrap_values}}},
+      {"covariance", {{"ok", r.covariance_ok}, {"message", r.covariance_message},
+                      {"correlation", r.correlation}}},
+      {"features",
+       {{"family", config.features.family},
+        {"harmonics", config.features.harmonics},
+        {"shape_bands", config.features.shape_bands},
+        {"segment_s", config.features.segment_s},
+        {"noise_floor_db", config.features.floor_db}}},
+  };
+  {
+    json pairs = json::array(), dirs = json::array();
+    for (const auto& [i, j] : u.strongly_correlated) {
+      pairs.push_back({{"a", r.parameters[i].spec.name}, {"b", r.parameters[j].spec.name},
+                       {"correlation", u.correlation[i][j]}});
+    }
+    for (const Direction& d : u.directions) {
+      dirs.push_back({{"singular_value", d.singular_value}, {"half_width", d.half_width},
+                      {"combination", d.combination}, {"determined", d.determined},
+                      {"components", d.components}});
+    }
+    report["uncertainty"] = {{"m", u.m}, {"n", u.n}, {"dof", u.dof}, {"chi2", u.chi2},
+                             {"reduced_chi2", u.reduced_chi2}, {"scaling", u.scaling},
+                             {"covariance_ok", u.covariance_ok},
+                             {"covariance_message", u.covariance_message},
+                             {"strongly_correlated", pairs},
+                             {"singular_values", u.singular_values},
+                             {"directions", dirs},
+                             {"determined_combination", u.determined_combination},
+                             {"warnings", u.warnings}};
+  }
+  if (gain_free) {
+    report["notes"] = {"sensor_gain is free: part of the amplitude gap is absorbed by a gain "
+                       "factor on the simulated signal, not by physical parameters"};
+  }
+  return report;
+}
+
+}  // namespace bearingcal
