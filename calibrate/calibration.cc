@@ -453,20 +453,25 @@ std::unique_ptr<ceres::CostFunction> MakeRecordCost(const CalibrationRecord& rec
   return std::make_unique<OwningRecordCost>(record, free, features);
 }
 
-bool Calibrate(const std::vector<CalibrationRecord>& records,
-               const std::vector<FreeParameter>& free, const FeatureOptions& features,
-               const SolveOptions& options, CalibrationResult* result, std::string* error) {
-  const auto t0 = std::chrono::steady_clock::now();
-  if (records.empty()) return Fail("calibration: no records to fit", error);
-  if (free.empty()) return Fail("calibration: no free parameters", error);
-  if (!CheckParameterSet(free, error)) return false;
-  const int n = static_cast<int>(free.size());
-  const Problem problem(records, free, features, options);
-  CalibrationResult out;
+namespace {
 
-  // The configured start must evaluate.
-  std::vector<double> z0(n);
-  for (int i = 0; i < n; ++i) z0[i] = free[i].ToSolver(free[i].initial);
+// Two-sided 95 % quantile of the standard normal: the half-width of a 95 % interval in standard
+// errors.
+constexpr double kNormal95 = 1.959964;
+// Half of χ²₁'s 95 % quantile (3.841): a 95 % profile-likelihood interval is where the cost
+// (0.5 Σ r², whitened) stays within this of its minimum.
+constexpr double kProfileDeltaCost95 = 1.92;
+// A profile spans ± this many standard errors around the optimum (the bounds when unknown).
+constexpr double kProfileHalfWidthSigmas = 4.0;
+// A parameter closer to a bound than this fraction of its (solver-space) span is "at bound".
+constexpr double kAtBoundFraction = 1e-6;
+// The resonator-frequency scan covers the measured band widened by these factors.
+constexpr double kScanBandLow = 0.7;
+constexpr double kScanBandHigh = 1.3;
+
+// Stage 1. The configured start (z0, solver space) must evaluate on every record; its cost.
+bool CheckStart(const Problem& problem, const std::vector<CalibrationRecord>& records,
+                const std::vector<double>& z0, double* cost, std::string* error) {
   for (size_t r = 0; r < records.size(); ++r) {
     std::vector<double> res(problem.evaluators()[r]->num_residuals());
     std::string why;
@@ -476,57 +481,77 @@ bool Calibrate(const std::vector<CalibrationRecord>& records,
                   error);
     }
   }
-  problem.Cost(z0, &out.cost_initial);
+  problem.Cost(z0, cost);
+  return true;
+}
 
-  // The resonator's start from the measured band: a scan of the cost over the resonator frequency
-  // (the other parameters at their starts), the best point replacing the configured value. A
-  // resonance sweeping through the band makes the cost multimodal in f_r; the scan puts the start
-  // in the right basin.
+// Stage 2. The resonator's start from the measured band: a scan of the cost over the resonator
+// frequency (the other parameters at their starts), the best point replacing the configured value.
+// A resonance sweeping through the band makes the cost multimodal in f_r; the scan puts the start
+// in the right basin.
+void ScanResonatorStart(const Problem& problem, const std::vector<CalibrationRecord>& records,
+                        const std::vector<FreeParameter>& free, const SolveOptions& options,
+                        std::vector<double>* z0, CalibrationResult* out) {
+  const int n = static_cast<int>(free.size());
   for (int i = 0; i < n && options.resonator_scan_points > 1; ++i) {
     if (free[i].id != ParameterId::kResonatorFrequency) continue;
     const BandSelection& band = records.front().features.band;
-    const double lo = std::max(free[i].lower, 0.7 * band.lo_hz);
-    const double hi = std::min(free[i].upper, 1.3 * band.hi_hz);
-    double best_cost = out.cost_initial;
+    const double lo = std::max(free[i].lower, kScanBandLow * band.lo_hz);
+    const double hi = std::min(free[i].upper, kScanBandHigh * band.hi_hz);
+    double best_cost = out->cost_initial;
     for (int k = 0; k < options.resonator_scan_points && lo < hi; ++k) {
-      std::vector<double> z = z0;
+      std::vector<double> z = *z0;
       const double f = lo * std::pow(hi / lo, k / (options.resonator_scan_points - 1.0));
       z[i] = free[i].ToSolver(f);
       double c;
       const bool ok = problem.Cost(z, &c);
-      out.resonator_scan.push_back({f, ok ? c : std::numeric_limits<double>::infinity()});
+      out->resonator_scan.push_back({f, ok ? c : std::numeric_limits<double>::infinity()});
       if (ok && c < best_cost) {
         best_cost = c;
-        z0[i] = z[i];
+        (*z0)[i] = z[i];
       }
     }
-    out.resonator_scan_best_hz = free[i].FromSolver(z0[i]);
+    out->resonator_scan_best_hz = free[i].FromSolver((*z0)[i]);
   }
+}
 
-  // Latin hypercube starts in solver space, seeded.
+// Stage 3. options.starts Latin-hypercube points in solver space, seeded by options.seed.
+std::vector<std::vector<double>> LatinHypercubeStarts(const std::vector<FreeParameter>& free,
+                                                      const SolveOptions& options) {
+  const int n = static_cast<int>(free.size());
   std::vector<std::vector<double>> starts;
   std::mt19937 rng(options.seed);
-  if (options.starts > 0) {
-    const int N = options.starts;
-    std::vector<std::vector<double>> columns(n);
-    std::uniform_real_distribution<double> u(0.0, 1.0);
-    for (int i = 0; i < n; ++i) {
-      std::vector<int> perm(N);
-      std::iota(perm.begin(), perm.end(), 0);
-      std::shuffle(perm.begin(), perm.end(), rng);
-      for (int s = 0; s < N; ++s) {
-        const double q = (perm[s] + u(rng)) / N;
-        columns[i].push_back(free[i].SolverLower() +
-                             q * (free[i].SolverUpper() - free[i].SolverLower()));
-      }
-    }
+  if (options.starts <= 0) return starts;
+  const int N = options.starts;
+  std::vector<std::vector<double>> columns(n);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  for (int i = 0; i < n; ++i) {
+    std::vector<int> perm(N);
+    std::iota(perm.begin(), perm.end(), 0);
+    std::shuffle(perm.begin(), perm.end(), rng);
     for (int s = 0; s < N; ++s) {
-      std::vector<double> z(n);
-      for (int i = 0; i < n; ++i) z[i] = columns[i][s];
-      starts.push_back(z);
+      const double q = (perm[s] + u(rng)) / N;
+      columns[i].push_back(free[i].SolverLower() +
+                           q * (free[i].SolverUpper() - free[i].SolverLower()));
     }
   }
-  // Short runs from every start, in parallel (each on one thread).
+  for (int s = 0; s < N; ++s) {
+    std::vector<double> z(n);
+    for (int i = 0; i < n; ++i) z[i] = columns[i][s];
+    starts.push_back(z);
+  }
+  return starts;
+}
+
+// Stage 4. Short runs from every start, in parallel (each on one thread); their outcomes go to
+// out->starts. Returns the seeds of the full runs: the configured start z0 and the best
+// options.refine − 1 short-run results that evaluated.
+std::vector<std::vector<double>> MultiStart(const Problem& problem,
+                                            const std::vector<FreeParameter>& free,
+                                            const std::vector<std::vector<double>>& starts,
+                                            const std::vector<double>& z0,
+                                            const SolveOptions& options, CalibrationResult* out) {
+  const int n = static_cast<int>(free.size());
   std::vector<Fit> short_fits(starts.size());
   std::vector<bool> short_ok(starts.size(), false);
   ParallelFor(starts.size(), options.num_threads, [&](size_t s) {
@@ -548,55 +573,67 @@ bool Calibrate(const std::vector<CalibrationRecord>& records,
       o.cost = std::numeric_limits<double>::infinity();
       o.termination = "the model failed at this start";
     }
-    out.starts.push_back(o);
+    out->starts.push_back(o);
   }
-  // Full runs: the configured start and the best refine − 1 multi-start results.
   std::vector<std::vector<double>> seeds = {z0};
   std::vector<size_t> order(starts.size());
   std::iota(order.begin(), order.end(), 0);
   std::sort(order.begin(), order.end(),
-            [&](size_t a, size_t b) { return out.starts[a].cost < out.starts[b].cost; });
+            [&](size_t a, size_t b) { return out->starts[a].cost < out->starts[b].cost; });
   for (size_t k = 0; k < order.size() && static_cast<int>(seeds.size()) < options.refine; ++k) {
     if (short_ok[order[k]]) seeds.push_back(short_fits[order[k]].z);
   }
-  // The full runs in parallel, one thread each (with one seed, the run gets every thread for its
-  // residual blocks); the best final cost wins, ties to the earlier seed (deterministic).
+  return seeds;
+}
+
+// Stage 5. The full runs from the seeds in parallel, one thread each (with one seed, the run
+// gets every thread for its residual blocks); the best final cost wins, ties to the earlier seed
+// (deterministic). The winner's summary goes to *out.
+Fit Refine(const Problem& problem, const std::vector<std::vector<double>>& seeds,
+           const SolveOptions& options, CalibrationResult* out) {
   std::vector<Fit> fits(seeds.size());
-  {
-    const int workers = std::max(1, std::min<int>(options.num_threads, seeds.size()));
-    const int threads_each = std::max(1, options.num_threads / workers);
-    ParallelFor(seeds.size(), workers, [&](size_t k) {
-      fits[k] = problem.Solve(seeds[k], options.max_iterations, threads_each);
-    });
-  }
+  const int workers = std::max(1, std::min<int>(options.num_threads, seeds.size()));
+  const int threads_each = std::max(1, options.num_threads / workers);
+  ParallelFor(seeds.size(), workers, [&](size_t k) {
+    fits[k] = problem.Solve(seeds[k], options.max_iterations, threads_each);
+  });
   size_t best_k = 0;
   for (size_t k = 1; k < fits.size(); ++k) {
     if (fits[k].summary.final_cost < fits[best_k].summary.final_cost) best_k = k;
   }
   Fit best = std::move(fits[best_k]);
   const ceres::Solver::Summary& s = best.summary;
-  out.termination = ceres::TerminationTypeToString(s.termination_type);
-  out.converged = s.termination_type == ceres::CONVERGENCE;
-  out.iterations = static_cast<int>(s.iterations.size()) - 1;
-  out.residual_evaluations = s.num_residual_evaluations;
-  out.jacobian_evaluations = s.num_jacobian_evaluations;
-  out.cost_final = s.final_cost;
-  out.num_residuals = s.num_residuals;
+  out->termination = ceres::TerminationTypeToString(s.termination_type);
+  out->converged = s.termination_type == ceres::CONVERGENCE;
+  out->iterations = static_cast<int>(s.iterations.size()) - 1;
+  out->residual_evaluations = s.num_residual_evaluations;
+  out->jacobian_evaluations = s.num_jacobian_evaluations;
+  out->cost_final = s.final_cost;
+  out->num_residuals = s.num_residuals;
   // The cost at the iterate (an unsuccessful iteration reports its rejected candidate's cost).
   for (const ceres::IterationSummary& it : s.iterations) {
-    out.trace.push_back(it.step_is_successful || out.trace.empty() ? it.cost : out.trace.back());
+    out->trace.push_back(it.step_is_successful || out->trace.empty() ? it.cost : out->trace.back());
   }
+  return best;
+}
 
-  // What the data determine: the stacked whitened Jacobian at the optimum.
+// Stage 6. What the data determine at the optimum: the stacked whitened Jacobian's analysis
+// (out->uncertainty), Ceres' covariance, the estimates in physical units with their standard
+// errors and 95 % intervals, and the correlations.
+void AnalyzeOptimum(const Problem& problem, const std::vector<FreeParameter>& free,
+                    const std::vector<double>& z_best, const std::vector<double>& z0,
+                    const SolveOptions& options, CalibrationResult* out) {
+  const int n = static_cast<int>(free.size());
   {
     std::vector<double> jac_all, res_all;
     bool ok = true;
     for (const auto& e : problem.evaluators()) {
       std::vector<double> rr(e->num_residuals()), jj(e->num_residuals() * n);
       std::string why;
-      if (!e->Evaluate(best.z.data(), rr.data(), jj.data(), &why)) {
+      if (!e->Evaluate(z_best.data(), rr.data(), jj.data(), &why)) {
         ok = false;
-        out.uncertainty.covariance_message = "the Jacobian cannot be evaluated at the optimum: " + why;
+        out->uncertainty.covariance_message =
+            "the Jacobian cannot be evaluated at the optimum: " + why;
         break;
       }
       jac_all.insert(jac_all.end(), jj.begin(), jj.end());
@@ -605,165 +642,170 @@ bool Calibrate(const std::vector<CalibrationRecord>& records,
     std::string why;
     UncertaintyOptions uo;
     uo.scaling = options.noise_scaling;
-    if (ok && !AnalyzeUncertainty(free, best.z, z0, jac_all, res_all, uo, &out.uncertainty, &why)) {
-      out.uncertainty.covariance_message = why;
+    if (ok && !AnalyzeUncertainty(free, z_best, z0, jac_all, res_all, uo, &out->uncertainty, &why)) {
+      out->uncertainty.covariance_message = why;
     }
   }
 
   // Uncertainty in physical units (Ceres' covariance).
   std::vector<double> cov;
-  out.covariance_ok = problem.Covariance(best.z, &cov, &out.covariance_message);
+  out->covariance_ok = problem.Covariance(z_best, &cov, &out->covariance_message);
   for (int i = 0; i < n; ++i) {
     ParameterEstimate e;
     e.spec = free[i];
-    e.value = free[i].FromSolver(best.z[i]);
+    e.value = free[i].FromSolver(z_best[i]);
     const double span = free[i].SolverUpper() - free[i].SolverLower();
-    e.at_bound = best.z[i] - free[i].SolverLower() < 1e-6 * span ||
-                 free[i].SolverUpper() - best.z[i] < 1e-6 * span;
-    if (out.covariance_ok) {
-      const double sz = std::sqrt(std::max(0.0, cov[i * n + i]) * out.uncertainty.sigma2_scale);
-      e.std_error = free[i].Derivative(best.z[i]) * sz;
-      e.ci95_low = free[i].FromSolver(best.z[i] - 1.959964 * sz);
-      e.ci95_high = free[i].FromSolver(best.z[i] + 1.959964 * sz);
+    e.at_bound = z_best[i] - free[i].SolverLower() < kAtBoundFraction * span ||
+                 free[i].SolverUpper() - z_best[i] < kAtBoundFraction * span;
+    if (out->covariance_ok) {
+      const double sz = std::sqrt(std::max(0.0, cov[i * n + i]) * out->uncertainty.sigma2_scale);
+      e.std_error = free[i].Derivative(z_best[i]) * sz;
+      e.ci95_low = free[i].FromSolver(z_best[i] - kNormal95 * sz);
+      e.ci95_high = free[i].FromSolver(z_best[i] + kNormal95 * sz);
     } else {
       e.std_error = e.ci95_low = e.ci95_high = std::numeric_limits<double>::quiet_NaN();
     }
-    out.parameters.push_back(e);
+    out->parameters.push_back(e);
   }
-  if (out.covariance_ok) {
-    out.correlation.assign(n, std::vector<double>(n, 0.0));
+  if (out->covariance_ok) {
+    out->correlation.assign(n, std::vector<double>(n, 0.0));
     for (int i = 0; i < n; ++i) {
       for (int j = 0; j < n; ++j) {
         const double d = std::sqrt(cov[i * n + i] * cov[j * n + j]);
-        out.correlation[i][j] = d > 0 ? cov[i * n + j] / d : (i == j ? 1.0 : 0.0);
+        out->correlation[i][j] = d > 0 ? cov[i * n + j] / d : (i == j ? 1.0 : 0.0);
       }
     }
   }
+}
 
-  // Segment bootstrap: each resample's records carry the mean features of the drawn segments.
-  if (options.bootstrap > 0) {
-    const int B = options.bootstrap;
-    std::vector<std::vector<double>> values(B);
-    ParallelFor(static_cast<size_t>(B), options.num_threads, [&](size_t b) {
-      std::mt19937 rng(options.seed * 1000003u + static_cast<unsigned>(b));
-      std::vector<CalibrationRecord> resampled = records;
-      for (CalibrationRecord& r : resampled) {
-        MeasuredFeatures& m = r.features;
-        const int S = static_cast<int>(m.segment_features.size());
-        if (S < 2) continue;
-        std::uniform_int_distribution<int> pick(0, S - 1);
-        std::vector<double> mean(m.segment_features[0].size(), 0.0);
-        for (int k = 0; k < S; ++k) {
-          const std::vector<double>& f = m.segment_features[pick(rng)];
-          for (size_t i = 0; i < mean.size(); ++i) mean[i] += f[i] / S;
-        }
-        const size_t K = m.line_db.size();
-        for (size_t i = 0; i < mean.size(); ++i) {
-          (i < K ? m.line_db[i] : m.shape_db[i - K]) = mean[i];
-        }
-      }
-      const Problem p(resampled, free, features, options);
-      const Fit f = p.Solve(best.z, options.bootstrap_iterations, 1);
-      for (int i = 0; i < n; ++i) values[b].push_back(free[i].FromSolver(f.z[i]));
-    });
-    out.bootstrap_values = values;
-    for (int i = 0; i < n; ++i) {
-      std::vector<double> v;
-      for (int b = 0; b < B; ++b) v.push_back(values[b][i]);
-      double mean = 0, var = 0;
-      for (double x : v) mean += x / B;
-      for (double x : v) var += (x - mean) * (x - mean) / std::max(1, B - 1);
-      std::sort(v.begin(), v.end());
-      const auto q = [&](double p) {
-        const double at = p * (B - 1);
-        const int lo = static_cast<int>(std::floor(at));
-        const int hi = std::min(B - 1, lo + 1);
-        return v[lo] + (at - lo) * (v[hi] - v[lo]);
-      };
-      out.parameters[i].bootstrap_std = std::sqrt(var);
-      out.parameters[i].bootstrap_low = q(0.025);
-      out.parameters[i].bootstrap_high = q(0.975);
-    }
-  }
+// Linear interpolation of the sorted values v at quantile p (0 ≤ p ≤ 1).
+double Quantile(const std::vector<double>& v, double p) {
+  const int B = static_cast<int>(v.size());
+  const double at = p * (B - 1);
+  const int lo = static_cast<int>(std::floor(at));
+  const int hi = std::min(B - 1, lo + 1);
+  return v[lo] + (at - lo) * (v[hi] - v[lo]);
+}
 
-  // Profile likelihood of the named parameters: the cost minimised over the others with the
-  // parameter held at each point of a grid; the 95 % interval is where it stays within
-  // Δcost = 1.92 (Δχ² = 3.84) of the minimum.
-  for (const std::string& name : options.profile) {
-    int i = -1;
-    for (int k = 0; k < n; ++k) {
-      if (free[k].name == name) i = k;
-    }
-    if (i < 0) continue;
-    ProfileLikelihood pl;
-    pl.name = name;
-    const double zlo = free[i].SolverLower(), zhi = free[i].SolverUpper();
-    const double sz = out.uncertainty.covariance_ok && i < static_cast<int>(out.uncertainty.parameters.size())
-                          ? out.parameters[i].std_error / free[i].Derivative(best.z[i])
-                          : NAN;
-    double a = zlo, b = zhi;
-    if (std::isfinite(sz) && sz > 0) {
-      a = std::max(zlo, best.z[i] - 4.0 * sz);
-      b = std::min(zhi, best.z[i] + 4.0 * sz);
-    }
-    const int P = std::max(3, options.profile_points);
-    std::vector<double> grid(P);
-    for (int k = 0; k < P; ++k) grid[k] = a + (b - a) * k / (P - 1);
-    std::vector<double> costs(P, std::numeric_limits<double>::infinity());
-    ParallelFor(static_cast<size_t>(P), options.num_threads, [&](size_t k) {
-      std::vector<double> z = best.z;
-      z[i] = grid[k];
-      double c;
-      if (!problem.Cost(z, &c)) return;
-      costs[k] = n > 1 ? problem.Solve(z, options.profile_iterations, 1, i).summary.final_cost : c;
-    });
-    double cmin = out.cost_final;
-    for (double c : costs) cmin = std::min(cmin, c);
-    for (int k = 0; k < P; ++k) {
-      pl.values.push_back(free[i].FromSolver(grid[k]));
-      pl.costs.push_back(costs[k]);
-    }
-    // The interval: the crossings of cmin + 1.92 on either side of the best point.
-    const double level = cmin + 1.92;
-    int kbest = 0;
-    for (int k = 1; k < P; ++k) {
-      if (costs[k] < costs[kbest]) kbest = k;
-    }
-    pl.low = pl.values.front();
-    pl.high = pl.values.back();
-    pl.low_open = pl.high_open = true;
-    for (int k = kbest; k > 0; --k) {
-      if (costs[k - 1] > level) {
-        const double t = (level - costs[k]) / (costs[k - 1] - costs[k]);
-        pl.low = free[i].FromSolver(grid[k] + t * (grid[k - 1] - grid[k]));
-        pl.low_open = false;
-        break;
+// Stage 7. Segment bootstrap: each resample's records carry the mean features of the drawn
+// segments, refitted from the optimum; the spread and 2.5–97.5 % quantiles per parameter.
+void SegmentBootstrap(const std::vector<CalibrationRecord>& records,
+                      const std::vector<FreeParameter>& free, const FeatureOptions& features,
+                      const SolveOptions& options, const std::vector<double>& z_best,
+                      CalibrationResult* out) {
+  const int n = static_cast<int>(free.size());
+  const int B = options.bootstrap;
+  std::vector<std::vector<double>> values(B);
+  ParallelFor(static_cast<size_t>(B), options.num_threads, [&](size_t b) {
+    std::mt19937 rng(options.seed * 1000003u + static_cast<unsigned>(b));
+    std::vector<CalibrationRecord> resampled = records;
+    for (CalibrationRecord& r : resampled) {
+      MeasuredFeatures& m = r.features;
+      const int S = static_cast<int>(m.segment_features.size());
+      if (S < 2) continue;
+      std::uniform_int_distribution<int> pick(0, S - 1);
+      std::vector<double> mean(m.segment_features[0].size(), 0.0);
+      for (int k = 0; k < S; ++k) {
+        const std::vector<double>& f = m.segment_features[pick(rng)];
+        for (size_t i = 0; i < mean.size(); ++i) mean[i] += f[i] / S;
+      }
+      const size_t K = m.line_db.size();
+      for (size_t i = 0; i < mean.size(); ++i) {
+        (i < K ? m.line_db[i] : m.shape_db[i - K]) = mean[i];
       }
     }
-    for (int k = kbest; k + 1 < P; ++k) {
-      if (costs[k + 1] > level) {
-        const double t = (level - costs[k]) / (costs[k + 1] - costs[k]);
-        pl.high = free[i].FromSolver(grid[k] + t * (grid[k + 1] - grid[k]));
-        pl.high_open = false;
-        break;
-      }
-    }
-    out.profiles.push_back(pl);
+    const Problem p(resampled, free, features, options);
+    const Fit f = p.Solve(z_best, options.bootstrap_iterations, 1);
+    for (int i = 0; i < n; ++i) values[b].push_back(free[i].FromSolver(f.z[i]));
+  });
+  out->bootstrap_values = values;
+  for (int i = 0; i < n; ++i) {
+    std::vector<double> v;
+    for (int b = 0; b < B; ++b) v.push_back(values[b][i]);
+    double mean = 0, var = 0;
+    for (double x : v) mean += x / B;
+    for (double x : v) var += (x - mean) * (x - mean) / std::max(1, B - 1);
+    std::sort(v.begin(), v.end());
+    out->parameters[i].bootstrap_std = std::sqrt(var);
+    out->parameters[i].bootstrap_low = Quantile(v, 0.025);
+    out->parameters[i].bootstrap_high = Quantile(v, 0.975);
   }
+}
 
-  // The amplitude gap per record, before (config values) and after.
-  std::vector<double> fitted(n);
-  for (int i = 0; i < n; ++i) fitted[i] = out.parameters[i].value;
-  for (const CalibrationRecord& record : records) {
-    out.records.push_back(EvaluateFit(record, free, features, fitted));
+// Stage 8. Profile likelihood of free parameter i: the cost minimised over the others with it
+// held at each point of a grid; the 95 % interval is where the cost stays within
+// kProfileDeltaCost95 (Δχ² = 3.84) of the minimum.
+ProfileLikelihood Profile(const Problem& problem, const std::vector<FreeParameter>& free, int i,
+                          const std::vector<double>& z_best, const SolveOptions& options,
+                          const CalibrationResult& out) {
+  const int n = static_cast<int>(free.size());
+  ProfileLikelihood pl;
+  pl.name = free[i].name;
+  const double zlo = free[i].SolverLower(), zhi = free[i].SolverUpper();
+  const double sz =
+      out.uncertainty.covariance_ok && i < static_cast<int>(out.uncertainty.parameters.size())
+          ? out.parameters[i].std_error / free[i].Derivative(z_best[i])
+          : NAN;
+  double a = zlo, b = zhi;
+  if (std::isfinite(sz) && sz > 0) {
+    a = std::max(zlo, z_best[i] - kProfileHalfWidthSigmas * sz);
+    b = std::min(zhi, z_best[i] + kProfileHalfWidthSigmas * sz);
   }
-  // What the solver had to step around, and what the data lost.
-  out.failed_evaluations = problem.log().failures();
-  out.failure_messages = problem.log().messages();
-  if (out.failed_evaluations > 0) {
-    out.uncertainty.warnings.push_back(
-        std::to_string(out.failed_evaluations) + " model evaluations failed and were rejected "
-        "by the solver (e.g. '" + out.failure_messages.front() + "'); the result stands on the "
+  const int P = std::max(3, options.profile_points);
+  std::vector<double> grid(P);
+  for (int k = 0; k < P; ++k) grid[k] = a + (b - a) * k / (P - 1);
+  std::vector<double> costs(P, std::numeric_limits<double>::infinity());
+  ParallelFor(static_cast<size_t>(P), options.num_threads, [&](size_t k) {
+    std::vector<double> z = z_best;
+    z[i] = grid[k];
+    double c;
+    if (!problem.Cost(z, &c)) return;
+    costs[k] = n > 1 ? problem.Solve(z, options.profile_iterations, 1, i).summary.final_cost : c;
+  });
+  double cmin = out.cost_final;
+  for (double c : costs) cmin = std::min(cmin, c);
+  for (int k = 0; k < P; ++k) {
+    pl.values.push_back(free[i].FromSolver(grid[k]));
+    pl.costs.push_back(costs[k]);
+  }
+  // The interval: the crossings of cmin + kProfileDeltaCost95 on either side of the best point.
+  const double level = cmin + kProfileDeltaCost95;
+  int kbest = 0;
+  for (int k = 1; k < P; ++k) {
+    if (costs[k] < costs[kbest]) kbest = k;
+  }
+  pl.low = pl.values.front();
+  pl.high = pl.values.back();
+  pl.low_open = pl.high_open = true;
+  for (int k = kbest; k > 0; --k) {
+    if (costs[k - 1] > level) {
+      const double t = (level - costs[k]) / (costs[k - 1] - costs[k]);
+      pl.low = free[i].FromSolver(grid[k] + t * (grid[k - 1] - grid[k]));
+      pl.low_open = false;
+      break;
+    }
+  }
+  for (int k = kbest; k + 1 < P; ++k) {
+    if (costs[k + 1] > level) {
+      const double t = (level - costs[k]) / (costs[k + 1] - costs[k]);
+      pl.high = free[i].FromSolver(grid[k] + t * (grid[k + 1] - grid[k]));
+      pl.high_open = false;
+      break;
+    }
+  }
+  return pl;
+}
+
+// Stage 9. What the solver had to step around (failed evaluations) and what the data lost
+// (segments left out), as warnings.
+void CollectWarnings(const Problem& problem, const std::vector<CalibrationRecord>& records,
+                     CalibrationResult* out) {
+  out->failed_evaluations = problem.log().failures();
+  out->failure_messages = problem.log().messages();
+  if (out->failed_evaluations > 0) {
+    out->uncertainty.warnings.push_back(
+        std::to_string(out->failed_evaluations) + " model evaluations failed and were rejected "
+        "by the solver (e.g. '" + out->failure_messages.front() + "'); the result stands on the "
         "evaluations that succeeded; if the fit ended at a bound, narrow that bound");
   }
   for (const CalibrationRecord& record : records) {
@@ -777,8 +819,48 @@ bool Calibrate(const std::vector<CalibrationRecord>& records,
            std::to_string(m.rejected_segments[k].index) + " (" + m.rejected_segments[k].reason + ")";
     }
     if (m.rejected_segments.size() > 3) w += "; …";
-    out.uncertainty.warnings.push_back(w);
+    out->uncertainty.warnings.push_back(w);
   }
+}
+
+}  // namespace
+
+bool Calibrate(const std::vector<CalibrationRecord>& records,
+               const std::vector<FreeParameter>& free, const FeatureOptions& features,
+               const SolveOptions& options, CalibrationResult* result, std::string* error) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (records.empty()) return Fail("calibration: no records to fit", error);
+  if (free.empty()) return Fail("calibration: no free parameters", error);
+  if (!CheckParameterSet(free, error)) return false;
+  const int n = static_cast<int>(free.size());
+  const Problem problem(records, free, features, options);
+  CalibrationResult out;
+
+  std::vector<double> z0(n);
+  for (int i = 0; i < n; ++i) z0[i] = free[i].ToSolver(free[i].initial);
+  if (!CheckStart(problem, records, z0, &out.cost_initial, error)) return false;
+  ScanResonatorStart(problem, records, free, options, &z0, &out);
+  const std::vector<std::vector<double>> starts = LatinHypercubeStarts(free, options);
+  const std::vector<std::vector<double>> seeds =
+      MultiStart(problem, free, starts, z0, options, &out);
+  const Fit best = Refine(problem, seeds, options, &out);
+  AnalyzeOptimum(problem, free, best.z, z0, options, &out);
+  if (options.bootstrap > 0) SegmentBootstrap(records, free, features, options, best.z, &out);
+  for (const std::string& name : options.profile) {
+    for (int i = 0; i < n; ++i) {
+      if (free[i].name == name) {
+        out.profiles.push_back(Profile(problem, free, i, best.z, options, out));
+        break;
+      }
+    }
+  }
+  // The amplitude gap per record, before (config values) and after.
+  std::vector<double> fitted(n);
+  for (int i = 0; i < n; ++i) fitted[i] = out.parameters[i].value;
+  for (const CalibrationRecord& record : records) {
+    out.records.push_back(EvaluateFit(record, free, features, fitted));
+  }
+  CollectWarnings(problem, records, &out);
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   *result = std::move(out);
   return true;
