@@ -1,6 +1,6 @@
 // Calibration cost on CWRU 131 (1 s segments at 12 kHz) with the six free parameters of
 // configs/calibrations/calibrate_131_six.yaml: one residual evaluation (double simulation and
-// features), one Jacobian (ceres::Jet<double, 8> simulation, FFTs per derivative channel), and
+// features), one Jacobian (Jet simulation, FFTs per derivative channel), and
 // the whole fit with uncertainty (multi-start, LM, covariance).
 //
 //   ./build/bench/bench_calibrate --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
@@ -12,6 +12,7 @@
 #include "workflows/calibration_config.h"
 #include "benchmark/benchmark.h"
 #include "calibrate/calibration.h"
+#include "model/scalar.h"
 
 namespace bearingcal {
 namespace {

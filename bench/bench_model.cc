@@ -1,7 +1,7 @@
 // Google Benchmark figures for the forward model (the performance goals):
 //   one simulated second of the SKF 6205 with a 0.007 in outer-race defect at 1772 rpm, 12 kHz
 //   output, default (converged) step, single thread — goal ≤ 20 ms wall per simulated second for
-//   double, ≤ 10× that for ceres::Jet<double, 8>; steps per second; and the split of a step into
+//   double, ≤ 10× that for Jet; steps per second; and the split of a step into
 //   contact forces (BearingDynamics::Derivatives), kinematics frames, the RK4 step and decimation.
 //
 // The setup is configs/runs/cwru_131_outer_007.yaml with configs/rigs/sawalhi_3k3.yaml, built in
@@ -22,7 +22,7 @@
 #include <utility>
 #include <vector>
 
-#include "ceres/jet.h"
+#include "model/scalar.h"
 #include "model/bearing.h"
 #include "model/contact.h"
 #include "model/decimator.h"
@@ -34,7 +34,6 @@
 namespace bearingcal {
 namespace {
 
-using Jet8 = ceres::Jet<double, 8>;
 constexpr double kPi = 3.14159265358979323846;
 
 // configs/runs/cwru_131_outer_007.yaml.
@@ -84,9 +83,9 @@ ModelParameters<double> Cwru131Parameters(const ModelSetup& setup, bool resonato
 
 // The parameters as Jets with 8 derivative directions seeded on 8 different parameters (the kind of
 // set a calibration differentiates).
-ModelParameters<Jet8> SeededJetParameters(const ModelParameters<double>& values) {
-  ModelParameters<Jet8> p = values.Cast<Jet8>();
-  Jet8* seeded[8] = {&p.shaft_stiffness_n_per_m,     &p.pedestal_stiffness_n_per_m,
+ModelParameters<Jet> SeededJetParameters(const ModelParameters<double>& values) {
+  ModelParameters<Jet> p = values.Cast<Jet>();
+  Jet* seeded[8] = {&p.shaft_stiffness_n_per_m,     &p.pedestal_stiffness_n_per_m,
                      &p.resonator_stiffness_n_per_m, &p.resonator_damping_n_s_per_m,
                      &p.contact_stiffness_n_per_m1_5, &p.radial_clearance_m,
                      &p.contact_loss_factor,         &p.defect_depth_m};
@@ -166,7 +165,7 @@ BENCHMARK(BM_SimulateDoubleUniform)->Unit(benchmark::kMillisecond)->UseRealTime(
 
 void BM_SimulateJet8(benchmark::State& state) {
   const ModelSetup setup = Cwru131Setup();
-  const ModelParameters<Jet8> params = SeededJetParameters(Cwru131Parameters(setup));
+  const ModelParameters<Jet> params = SeededJetParameters(Cwru131Parameters(setup));
   SimulationOptions options;
   RunSimulation(state, setup, params, options);
 }
@@ -271,7 +270,7 @@ void PrepareBenchmark(benchmark::State& state) {
 void BM_PrepareAndChooseStep(benchmark::State& state) { PrepareBenchmark<double>(state); }
 BENCHMARK(BM_PrepareAndChooseStep)->Unit(benchmark::kMicrosecond);
 
-void BM_PrepareAndChooseStepJet8(benchmark::State& state) { PrepareBenchmark<Jet8>(state); }
+void BM_PrepareAndChooseStepJet8(benchmark::State& state) { PrepareBenchmark<Jet>(state); }
 BENCHMARK(BM_PrepareAndChooseStepJet8)->Unit(benchmark::kMicrosecond);
 
 // Frames sampled uniformly along one cage revolution.
@@ -308,7 +307,7 @@ void ContactForcesBenchmark(benchmark::State& state) {
 void BM_ContactForces(benchmark::State& state) { ContactForcesBenchmark<double>(state); }
 BENCHMARK(BM_ContactForces)->Unit(benchmark::kNanosecond);
 
-void BM_ContactForcesJet8(benchmark::State& state) { ContactForcesBenchmark<Jet8>(state); }
+void BM_ContactForcesJet8(benchmark::State& state) { ContactForcesBenchmark<Jet>(state); }
 BENCHMARK(BM_ContactForcesJet8)->Unit(benchmark::kNanosecond);
 
 // BallKinematics::Evaluate at times along a cage revolution (9 balls, defect drop, jitter table).
@@ -379,7 +378,7 @@ void Rk4StepBenchmark(benchmark::State& state) {
 void BM_Rk4Step(benchmark::State& state) { Rk4StepBenchmark<double>(state); }
 BENCHMARK(BM_Rk4Step)->Arg(0)->Arg(1)->ArgName("fine")->Unit(benchmark::kNanosecond);
 
-void BM_Rk4StepJet8(benchmark::State& state) { Rk4StepBenchmark<Jet8>(state); }
+void BM_Rk4StepJet8(benchmark::State& state) { Rk4StepBenchmark<Jet>(state); }
 BENCHMARK(BM_Rk4StepJet8)->Arg(0)->ArgName("fine")->Unit(benchmark::kNanosecond);
 
 // FirDecimator::Push per fine-grid sample, with DesignAntiAliasFilter(factor, 0.8, 70).
@@ -406,7 +405,7 @@ void DecimatorBenchmark(benchmark::State& state) {
 void BM_DecimatorPush(benchmark::State& state) { DecimatorBenchmark<double>(state); }
 BENCHMARK(BM_DecimatorPush)->Arg(4)->Arg(20)->ArgName("factor")->Unit(benchmark::kNanosecond);
 
-void BM_DecimatorPushJet8(benchmark::State& state) { DecimatorBenchmark<Jet8>(state); }
+void BM_DecimatorPushJet8(benchmark::State& state) { DecimatorBenchmark<Jet>(state); }
 BENCHMARK(BM_DecimatorPushJet8)->Arg(4)->Arg(20)->ArgName("factor")->Unit(benchmark::kNanosecond);
 
 }  // namespace

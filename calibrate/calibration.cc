@@ -14,14 +14,12 @@
 #include "calibrate/features.h"
 #include "calibrate/parallel.h"
 #include "ceres/ceres.h"
-#include "ceres/jet.h"
+#include "model/scalar.h"
 #include "model/bearing.h"
 
 namespace bearingcal {
 namespace {
 
-using Jet8 = ceres::Jet<double, 8>;
-constexpr int kJetWidth = 8;
 
 bool Fail(const std::string& message, std::string* error) {
   if (error != nullptr) *error = message;
@@ -146,25 +144,25 @@ class RecordEvaluator {
       return true;
     }
     for (int first = 0; first < n; first += kJetWidth) {
-      std::vector<Jet8> jv(n);
+      std::vector<Jet> jv(n);
       for (int i = 0; i < n; ++i) {
-        jv[i] = Jet8(values[i]);
+        jv[i] = Jet(values[i]);
         if (i >= first && i < first + kJetWidth) {
           jv[i].v[i - first] = free_[i].Derivative(z[i]);
         }
       }
-      ModelParameters<Jet8> p;
-      Jet8 gain;
+      ModelParameters<Jet> p;
+      Jet gain;
       ApplyParameters(free_, jv.data(), record_.base, record_.contact_stiffness_base, &p, &gain);
-      SimulationResult<Jet8> sim;
+      SimulationResult<Jet> sim;
       if (!Simulate(record_.setup, p, record_.simulation, &sim, error)) return false;
-      for (Jet8& a : sim.acceleration) a *= gain;
-      std::vector<Jet8> f;
+      for (Jet& a : sim.acceleration) a *= gain;
+      std::vector<Jet> f;
       if (!SimulatedFeatures(sim.acceleration, record_.features, features_, fault_hz_, &f, error)) {
         return false;
       }
       if (inject_nan_ && inject_nan_(values)) {
-        for (Jet8& v : f) v = Jet8(std::numeric_limits<double>::quiet_NaN());
+        for (Jet& v : f) v = Jet(std::numeric_limits<double>::quiet_NaN());
       }
       for (int r = 0; r < m; ++r) {
         if (!ceres::isfinite(f[r])) return Fail("a simulated feature is not finite", error);
@@ -455,12 +453,6 @@ std::unique_ptr<ceres::CostFunction> MakeRecordCost(const CalibrationRecord& rec
 
 namespace {
 
-// Two-sided 95 % quantile of the standard normal: the half-width of a 95 % interval in standard
-// errors.
-constexpr double kNormal95 = 1.959964;
-// Half of χ²₁'s 95 % quantile (3.841): a 95 % profile-likelihood interval is where the cost
-// (0.5 Σ r², whitened) stays within this of its minimum.
-constexpr double kProfileDeltaCost95 = 1.92;
 // A profile spans ± this many standard errors around the optimum (the bounds when unknown).
 constexpr double kProfileHalfWidthSigmas = 4.0;
 // A parameter closer to a bound than this fraction of its (solver-space) span is "at bound".

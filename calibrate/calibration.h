@@ -32,7 +32,7 @@
 //     parameter block; Ceres evaluates the blocks on num_threads threads.
 //
 // Derivatives: automatic differentiation through the templated model and RK4 (the simulation in
-// ceres::Jet<double, 8>, as many runs as ⌈free/8⌉), the FFTs run per derivative channel; or
+// Jet of model/scalar.h, as many runs as ⌈free/kJetWidth⌉), the FFTs run per derivative channel; or
 // central differences (config `derivatives: central`). A simulation that fails (divergence, no
 // equilibrium) or yields a non-finite feature makes Evaluate return false: Ceres rejects the step.
 //
@@ -57,6 +57,7 @@
 #include "model/simulator.h"
 #include "signal/band_selection.h"
 #include "signal/envelope.h"
+#include "model/scalar.h"
 
 namespace bearingcal {
 
@@ -114,7 +115,7 @@ bool MeasureFeatures(const Recording& recording, double fault_hz, const FeatureO
                      MeasuredFeatures* out, std::string* error);
 
 // The features (line levels then shape) of a simulated segment `x` (m/s², the record's rate)
-// whose fault fundamental is `fault_hz`, in the frozen band of `m`. T = double or Jet<double, 8>.
+// whose fault fundamental is `fault_hz`, in the frozen band of `m`. T = double or Jet (model/scalar.h).
 template <typename T>
 bool SimulatedFeatures(const std::vector<T>& x, const MeasuredFeatures& m,
                        const FeatureOptions& options, double fault_hz, std::vector<T>* features,

@@ -8,7 +8,7 @@
 #include <type_traits>
 
 #include "calibrate/features.h"
-#include "ceres/jet.h"
+#include "model/scalar.h"
 #include "signal/quality.h"
 
 namespace bearingcal {
@@ -138,21 +138,21 @@ double TrackFundamental(const EnvelopeSpectrum<double>& ses, double nominal_hz, 
 }
 
 template double Db<double>(const double&);
-template ceres::Jet<double, 8> Db<ceres::Jet<double, 8>>(const ceres::Jet<double, 8>&);
+template Jet Db<Jet>(const Jet&);
 template double LinePower<double>(const EnvelopeSpectrum<double>&, double, double);
-template ceres::Jet<double, 8> LinePower<ceres::Jet<double, 8>>(
-    const EnvelopeSpectrum<ceres::Jet<double, 8>>&, double, double);
+template Jet LinePower<Jet>(
+    const EnvelopeSpectrum<Jet>&, double, double);
 template bool SegmentPowers<double>(const std::vector<double>&, double, const EnvelopeOptions&,
                                     const std::vector<double>&, const FeatureOptions&, double,
                                     std::vector<double>*, std::vector<double>*, std::string*);
-template bool SegmentPowers<ceres::Jet<double, 8>>(
-    const std::vector<ceres::Jet<double, 8>>&, double, const EnvelopeOptions&,
+template bool SegmentPowers<Jet>(
+    const std::vector<Jet>&, double, const EnvelopeOptions&,
     const std::vector<double>&, const FeatureOptions&, double,
-    std::vector<ceres::Jet<double, 8>>*, std::vector<double>*, std::string*);
+    std::vector<Jet>*, std::vector<double>*, std::string*);
 template std::vector<double> PowersToFeatures<double>(const std::vector<double>&,
                                                       const std::vector<double>&, int);
-template std::vector<ceres::Jet<double, 8>> PowersToFeatures<ceres::Jet<double, 8>>(
-    const std::vector<ceres::Jet<double, 8>>&, const std::vector<double>&, int);
+template std::vector<Jet> PowersToFeatures<Jet>(
+    const std::vector<Jet>&, const std::vector<double>&, int);
 
 }  // namespace features
 
@@ -360,10 +360,10 @@ bool SimulatedFeatures(const std::vector<T>& x, const MeasuredFeatures& m,
 template bool SimulatedFeatures<double>(const std::vector<double>&, const MeasuredFeatures&,
                                         const FeatureOptions&, double, std::vector<double>*,
                                         std::string*);
-template bool SimulatedFeatures<ceres::Jet<double, 8>>(const std::vector<ceres::Jet<double, 8>>&,
+template bool SimulatedFeatures<Jet>(const std::vector<Jet>&,
                                                        const MeasuredFeatures&,
                                                        const FeatureOptions&, double,
-                                                       std::vector<ceres::Jet<double, 8>>*,
+                                                       std::vector<Jet>*,
                                                        std::string*);
 
 }  // namespace bearingcal

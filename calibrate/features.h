@@ -6,7 +6,7 @@
 // The public entry points, FeatureOptions, MeasuredFeatures, MeasureFeatures and
 // SimulatedFeatures, are declared in calibrate/calibration.h (included here); what follows are the
 // steps they are made of. Definitions and the explicit instantiations for double and
-// ceres::Jet<double, 8> are in features.cc.
+// Jet are in features.cc.
 #ifndef BEARINGCAL_CALIBRATE_FEATURES_H_
 #define BEARINGCAL_CALIBRATE_FEATURES_H_
 
@@ -16,6 +16,7 @@
 #include "calibrate/calibration.h"
 #include "ceres/jet_fwd.h"
 #include "signal/envelope.h"
+#include "model/scalar.h"
 
 namespace bearingcal {
 namespace features {
@@ -59,22 +60,22 @@ double TrackFundamental(const EnvelopeSpectrum<double>& ses, double nominal_hz, 
                         double slip);
 
 extern template double Db<double>(const double&);
-extern template ceres::Jet<double, 8> Db<ceres::Jet<double, 8>>(const ceres::Jet<double, 8>&);
+extern template Jet Db<Jet>(const Jet&);
 extern template double LinePower<double>(const EnvelopeSpectrum<double>&, double, double);
-extern template ceres::Jet<double, 8> LinePower<ceres::Jet<double, 8>>(
-    const EnvelopeSpectrum<ceres::Jet<double, 8>>&, double, double);
+extern template Jet LinePower<Jet>(
+    const EnvelopeSpectrum<Jet>&, double, double);
 extern template bool SegmentPowers<double>(const std::vector<double>&, double,
                                            const EnvelopeOptions&, const std::vector<double>&,
                                            const FeatureOptions&, double, std::vector<double>*,
                                            std::vector<double>*, std::string*);
-extern template bool SegmentPowers<ceres::Jet<double, 8>>(
-    const std::vector<ceres::Jet<double, 8>>&, double, const EnvelopeOptions&,
+extern template bool SegmentPowers<Jet>(
+    const std::vector<Jet>&, double, const EnvelopeOptions&,
     const std::vector<double>&, const FeatureOptions&, double,
-    std::vector<ceres::Jet<double, 8>>*, std::vector<double>*, std::string*);
+    std::vector<Jet>*, std::vector<double>*, std::string*);
 extern template std::vector<double> PowersToFeatures<double>(const std::vector<double>&,
                                                              const std::vector<double>&, int);
-extern template std::vector<ceres::Jet<double, 8>> PowersToFeatures<ceres::Jet<double, 8>>(
-    const std::vector<ceres::Jet<double, 8>>&, const std::vector<double>&, int);
+extern template std::vector<Jet> PowersToFeatures<Jet>(
+    const std::vector<Jet>&, const std::vector<double>&, int);
 
 }  // namespace features
 }  // namespace bearingcal

@@ -2,7 +2,7 @@
 
 #include <sstream>
 
-#include "ceres/jet.h"
+#include "model/scalar.h"
 
 namespace bearingcal {
 namespace {
@@ -257,10 +257,10 @@ void ApplyParameters(const std::vector<FreeParameter>& free, const T* values,
 template void ApplyParameters<double>(const std::vector<FreeParameter>&, const double*,
                                       const ModelParameters<double>&, double,
                                       ModelParameters<double>*, double*);
-template void ApplyParameters<ceres::Jet<double, 8>>(const std::vector<FreeParameter>&,
-                                                     const ceres::Jet<double, 8>*,
+template void ApplyParameters<Jet>(const std::vector<FreeParameter>&,
+                                                     const Jet*,
                                                      const ModelParameters<double>&, double,
-                                                     ModelParameters<ceres::Jet<double, 8>>*,
-                                                     ceres::Jet<double, 8>*);
+                                                     ModelParameters<Jet>*,
+                                                     Jet*);
 
 }  // namespace bearingcal

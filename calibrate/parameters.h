@@ -32,6 +32,7 @@
 #include <vector>
 
 #include "model/dynamics.h"
+#include "model/scalar.h"
 
 namespace bearingcal {
 
@@ -113,10 +114,10 @@ void ApplyParameters(const std::vector<FreeParameter>& free, const T* values,
 extern template void ApplyParameters<double>(const std::vector<FreeParameter>&, const double*,
                                              const ModelParameters<double>&, double,
                                              ModelParameters<double>*, double*);
-extern template void ApplyParameters<ceres::Jet<double, 8>>(
-    const std::vector<FreeParameter>&, const ceres::Jet<double, 8>*,
-    const ModelParameters<double>&, double, ModelParameters<ceres::Jet<double, 8>>*,
-    ceres::Jet<double, 8>*);
+extern template void ApplyParameters<Jet>(
+    const std::vector<FreeParameter>&, const Jet*,
+    const ModelParameters<double>&, double, ModelParameters<Jet>*,
+    Jet*);
 
 }  // namespace bearingcal
 

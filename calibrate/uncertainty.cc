@@ -124,8 +124,8 @@ bool AnalyzeUncertainty(const std::vector<FreeParameter>& free, const std::vecto
       const double sz = std::sqrt(std::max(0.0, C(i, i)));
       p.std_error = f.Derivative(z[i]) * sz;
       p.relative_error = p.value != 0 ? p.std_error / std::abs(p.value) : nan;
-      p.ci95_low = f.FromSolver(z[i] - 1.959964 * sz);
-      p.ci95_high = f.FromSolver(z[i] + 1.959964 * sz);
+      p.ci95_low = f.FromSolver(z[i] - kNormal95 * sz);
+      p.ci95_high = f.FromSolver(z[i] + kNormal95 * sz);
       p.not_pinned = 3.919928 * sz > span;
       p.std_error_scaled =
           o.scaling == NoiseScaling::kEstimated || !(r.reduced_chi2 > 0)

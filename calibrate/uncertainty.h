@@ -32,6 +32,13 @@
 
 namespace bearingcal {
 
+// Two-sided 95 % quantile of the standard normal: the half-width of a 95 % interval in standard
+// errors.
+inline constexpr double kNormal95 = 1.959964;
+// Half of χ²₁'s 95 % quantile (3.841): a 95 % profile-likelihood interval is where the cost
+// (0.5 Σ r², whitened) stays within this of its minimum.
+inline constexpr double kProfileDeltaCost95 = 1.92;
+
 enum class NoiseScaling { kMeasured, kEstimated };
 
 struct UncertaintyOptions {

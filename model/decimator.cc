@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "ceres/jet.h"
+#include "model/scalar.h"
 
 namespace bearingcal {
 namespace {
@@ -77,6 +77,6 @@ bool FirDecimator<T>::Push(const T& x) {
 }
 
 template class FirDecimator<double>;
-template class FirDecimator<ceres::Jet<double, 8>>;
+template class FirDecimator<Jet>;
 
 }  // namespace bearingcal

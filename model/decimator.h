@@ -19,7 +19,7 @@
 
 #include <vector>
 
-#include "ceres/jet.h"
+#include "model/scalar.h"
 
 namespace bearingcal {
 
@@ -49,7 +49,7 @@ class FirDecimator {
 };
 
 extern template class FirDecimator<double>;
-extern template class FirDecimator<ceres::Jet<double, 8>>;
+extern template class FirDecimator<Jet>;
 
 }  // namespace bearingcal
 

@@ -6,9 +6,8 @@
 #include <random>
 #include <sstream>
 
-#include "ceres/jet.h"
-#include "model/contact.h"
 #include "model/scalar.h"
+#include "model/contact.h"
 
 namespace bearingcal {
 namespace {
@@ -685,14 +684,13 @@ bool PrepareModel(const ModelSetup& setup, const ModelParameters<T>& params, dou
   return true;
 }
 
-using Jet8 = ceres::Jet<double, 8>;
 template struct ModelParameters<double>;
-template struct ModelParameters<Jet8>;
+template struct ModelParameters<Jet>;
 template class BearingDynamics<double>;
-template class BearingDynamics<Jet8>;
+template class BearingDynamics<Jet>;
 template bool PrepareModel<double>(const ModelSetup&, const ModelParameters<double>&, double,
                                    PreparedModel<double>*, std::string*);
-template bool PrepareModel<Jet8>(const ModelSetup&, const ModelParameters<Jet8>&, double,
-                                 PreparedModel<Jet8>*, std::string*);
+template bool PrepareModel<Jet>(const ModelSetup&, const ModelParameters<Jet>&, double,
+                                 PreparedModel<Jet>*, std::string*);
 
 }  // namespace bearingcal

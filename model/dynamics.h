@@ -43,7 +43,7 @@
 #include <vector>
 
 #include "Eigen/Core"
-#include "ceres/jet.h"
+#include "model/scalar.h"
 #include "model/bearing.h"
 #include "model/defect.h"
 #include "model/ehl.h"
@@ -235,12 +235,12 @@ double DampingExcitation(const ModelSetup& setup);
 
 extern template struct ModelParameters<double>;
 extern template class BearingDynamics<double>;
-extern template class BearingDynamics<ceres::Jet<double, 8>>;
+extern template class BearingDynamics<Jet>;
 extern template bool PrepareModel<double>(const ModelSetup&, const ModelParameters<double>&, double,
                                           PreparedModel<double>*, std::string*);
-extern template bool PrepareModel<ceres::Jet<double, 8>>(
-    const ModelSetup&, const ModelParameters<ceres::Jet<double, 8>>&, double,
-    PreparedModel<ceres::Jet<double, 8>>*, std::string*);
+extern template bool PrepareModel<Jet>(
+    const ModelSetup&, const ModelParameters<Jet>&, double,
+    PreparedModel<Jet>*, std::string*);
 
 template <typename T>
 template <typename U>

@@ -1,11 +1,24 @@
-// Scalar helpers shared by the templated model code: the value part of a double or a ceres::Jet,
-// so that branches are taken on values only (STYLE.md 6).
+// The scalar types the model, the signal chain and the calibration features are written for, in
+// one place (as Drake's default_scalars.h): double, and the forward-mode automatic-differentiation
+// type the calibration evaluates them in, ceres::Jet with kJetWidth derivative channels. The
+// templates are instantiated for both in their .cc files (`template ... <Jet>`) and declared
+// `extern template` in their headers, so no other file compiles a Jet instantiation.
+//
+// kJetWidth is the number of free parameters one derivative pass carries; a fit with more free
+// parameters takes ceil(free / kJetWidth) passes (calibrate/calibration.cc, RecordEvaluator). The
+// model itself knows nothing of the solver: Jet is only a number type with derivative parts.
+//
+// ScalarValue: the value part of a double or a Jet, so that branches are taken on values only
+// (STYLE.md 6).
 #ifndef BEARINGCAL_MODEL_SCALAR_H_
 #define BEARINGCAL_MODEL_SCALAR_H_
 
-#include "ceres/jet_fwd.h"
+#include "ceres/jet.h"
 
 namespace bearingcal {
+
+inline constexpr int kJetWidth = 8;
+using Jet = ceres::Jet<double, kJetWidth>;
 
 inline double ScalarValue(double x) { return x; }
 

@@ -6,10 +6,9 @@
 #include <sstream>
 
 #include "Eigen/Eigenvalues"
-#include "ceres/jet.h"
+#include "model/scalar.h"
 #include "model/decimator.h"
 #include "model/integrators.h"
-#include "model/scalar.h"
 
 namespace bearingcal {
 namespace {
@@ -385,12 +384,11 @@ bool Simulate(const ModelSetup& setup, const ModelParameters<T>& params,
   return true;
 }
 
-using Jet8 = ceres::Jet<double, 8>;
 template ModelParameters<double> ParameterValues<double>(const ModelParameters<double>&);
-template ModelParameters<double> ParameterValues<Jet8>(const ModelParameters<Jet8>&);
+template ModelParameters<double> ParameterValues<Jet>(const ModelParameters<Jet>&);
 template bool Simulate<double>(const ModelSetup&, const ModelParameters<double>&,
                                const SimulationOptions&, SimulationResult<double>*, std::string*);
-template bool Simulate<Jet8>(const ModelSetup&, const ModelParameters<Jet8>&,
-                             const SimulationOptions&, SimulationResult<Jet8>*, std::string*);
+template bool Simulate<Jet>(const ModelSetup&, const ModelParameters<Jet>&,
+                             const SimulationOptions&, SimulationResult<Jet>*, std::string*);
 
 }  // namespace bearingcal

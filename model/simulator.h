@@ -34,6 +34,7 @@
 #include <vector>
 
 #include "model/dynamics.h"
+#include "model/scalar.h"
 
 namespace bearingcal {
 
@@ -107,10 +108,10 @@ ModelParameters<double> ParameterValues(const ModelParameters<T>& params);
 extern template bool Simulate<double>(const ModelSetup&, const ModelParameters<double>&,
                                       const SimulationOptions&, SimulationResult<double>*,
                                       std::string*);
-extern template bool Simulate<ceres::Jet<double, 8>>(const ModelSetup&,
-                                                     const ModelParameters<ceres::Jet<double, 8>>&,
+extern template bool Simulate<Jet>(const ModelSetup&,
+                                                     const ModelParameters<Jet>&,
                                                      const SimulationOptions&,
-                                                     SimulationResult<ceres::Jet<double, 8>>*,
+                                                     SimulationResult<Jet>*,
                                                      std::string*);
 
 }  // namespace bearingcal

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <cstdio>
 
-#include "ceres/jet.h"
+#include "model/scalar.h"
 #include "signal/fft.h"
 #include "signal/internal.h"
 #include "signal/spectrum.h"
@@ -311,23 +311,22 @@ bool BandAnalyticSignal(const std::vector<T>& x, double fs_hz, double lo_hz, dou
   return BandAnalyticSignal(x, fs_hz, options, z, z_fs_hz, error);
 }
 
-using Jet8 = ceres::Jet<double, 8>;
 template bool ComputeEnvelopeSpectrum<double>(const std::vector<double>&, double,
                                               const EnvelopeOptions&, EnvelopeSpectrum<double>*,
                                               std::string*);
-template bool ComputeEnvelopeSpectrum<Jet8>(const std::vector<Jet8>&, double,
-                                            const EnvelopeOptions&, EnvelopeSpectrum<Jet8>*,
+template bool ComputeEnvelopeSpectrum<Jet>(const std::vector<Jet>&, double,
+                                            const EnvelopeOptions&, EnvelopeSpectrum<Jet>*,
                                             std::string*);
 template bool BandAnalyticSignal<double>(const std::vector<double>&, double, double, double,
                                          std::vector<std::complex<double>>*, double*,
                                          std::string*);
-template bool BandAnalyticSignal<Jet8>(const std::vector<Jet8>&, double, double, double,
-                                       std::vector<std::complex<Jet8>>*, double*, std::string*);
+template bool BandAnalyticSignal<Jet>(const std::vector<Jet>&, double, double, double,
+                                       std::vector<std::complex<Jet>>*, double*, std::string*);
 template bool BandAnalyticSignal<double>(const std::vector<double>&, double,
                                          const EnvelopeOptions&,
                                          std::vector<std::complex<double>>*, double*,
                                          std::string*);
-template bool BandAnalyticSignal<Jet8>(const std::vector<Jet8>&, double, const EnvelopeOptions&,
-                                       std::vector<std::complex<Jet8>>*, double*, std::string*);
+template bool BandAnalyticSignal<Jet>(const std::vector<Jet>&, double, const EnvelopeOptions&,
+                                       std::vector<std::complex<Jet>>*, double*, std::string*);
 
 }  // namespace bearingcal

@@ -59,7 +59,7 @@
 // 12 kHz and a 2 kHz band. Thread-safe.
 //
 // Jets (STYLE.md 3, 5). Every function is a template on the sample type T, compiled for double
-// and ceres::Jet<double, 8>. Steps 0–3, 5 and 6 up to |U| are linear and run on the value and on
+// and Jet. Steps 0–3, 5 and 6 up to |U| are linear and run on the value and on
 // each derivative channel with the same plans; |z|², |z|, |U| and the pre-whitening's X/|X| are
 // taken in Jet arithmetic (so d|z|² = 2 Re(conj(z) dz)); branches are on values only (|z| and |U|
 // give 0 with zero derivative at exactly 0). The value part of a Jet run equals the double run.
@@ -82,6 +82,7 @@
 
 #include "ceres/jet_fwd.h"
 #include "signal/spectrum.h"
+#include "model/scalar.h"
 
 namespace bearingcal {
 
@@ -123,7 +124,7 @@ struct EnvelopeSpectrum {
 // The (squared) envelope spectrum of x (N samples at fs_hz) per the header comment. False, with a
 // message and *out untouched, for invalid options, an empty x, non-finite samples (their count
 // and the first index), or a band narrower than 2 bins of the record's spectrum.
-// T = double or ceres::Jet<double, 8>.
+// T = double or Jet.
 template <typename T>
 bool ComputeEnvelopeSpectrum(const std::vector<T>& x, double fs_hz, const EnvelopeOptions& options,
                              EnvelopeSpectrum<T>* out, std::string* error);
@@ -146,22 +147,22 @@ bool BandAnalyticSignal(const std::vector<T>& x, double fs_hz, const EnvelopeOpt
 extern template bool ComputeEnvelopeSpectrum<double>(const std::vector<double>&, double,
                                                      const EnvelopeOptions&,
                                                      EnvelopeSpectrum<double>*, std::string*);
-extern template bool ComputeEnvelopeSpectrum<ceres::Jet<double, 8>>(
-    const std::vector<ceres::Jet<double, 8>>&, double, const EnvelopeOptions&,
-    EnvelopeSpectrum<ceres::Jet<double, 8>>*, std::string*);
+extern template bool ComputeEnvelopeSpectrum<Jet>(
+    const std::vector<Jet>&, double, const EnvelopeOptions&,
+    EnvelopeSpectrum<Jet>*, std::string*);
 extern template bool BandAnalyticSignal<double>(const std::vector<double>&, double, double, double,
                                                 std::vector<std::complex<double>>*, double*,
                                                 std::string*);
-extern template bool BandAnalyticSignal<ceres::Jet<double, 8>>(
-    const std::vector<ceres::Jet<double, 8>>&, double, double, double,
-    std::vector<std::complex<ceres::Jet<double, 8>>>*, double*, std::string*);
+extern template bool BandAnalyticSignal<Jet>(
+    const std::vector<Jet>&, double, double, double,
+    std::vector<std::complex<Jet>>*, double*, std::string*);
 extern template bool BandAnalyticSignal<double>(const std::vector<double>&, double,
                                                 const EnvelopeOptions&,
                                                 std::vector<std::complex<double>>*, double*,
                                                 std::string*);
-extern template bool BandAnalyticSignal<ceres::Jet<double, 8>>(
-    const std::vector<ceres::Jet<double, 8>>&, double, const EnvelopeOptions&,
-    std::vector<std::complex<ceres::Jet<double, 8>>>*, double*, std::string*);
+extern template bool BandAnalyticSignal<Jet>(
+    const std::vector<Jet>&, double, const EnvelopeOptions&,
+    std::vector<std::complex<Jet>>*, double*, std::string*);
 
 }  // namespace bearingcal
 

@@ -10,7 +10,7 @@
 #include <mutex>
 #include <utility>
 
-#include "ceres/jet.h"
+#include "model/scalar.h"
 #include "signal/fft.h"
 #include "signal/internal.h"
 
@@ -273,7 +273,7 @@ std::vector<T> CepstrumPrewhiten(const std::vector<T>& x) {
 }
 
 template std::vector<double> CepstrumPrewhiten<double>(const std::vector<double>& x);
-template std::vector<ceres::Jet<double, 8>> CepstrumPrewhiten<ceres::Jet<double, 8>>(
-    const std::vector<ceres::Jet<double, 8>>& x);
+template std::vector<Jet> CepstrumPrewhiten<Jet>(
+    const std::vector<Jet>& x);
 
 }  // namespace bearingcal

@@ -54,6 +54,7 @@
 #include <vector>
 
 #include "ceres/jet_fwd.h"
+#include "model/scalar.h"
 
 namespace bearingcal {
 
@@ -104,13 +105,13 @@ std::vector<double> AmplitudeSpectrum(const std::vector<double>& x, WindowKind w
 double ToDb(double amplitude, double reference = 1.0);
 
 // Cepstrum pre-whitening x_cpw = IFFT(X/|X|) (see the header comment); same length as x.
-// T = double or ceres::Jet<double, 8>.
+// T = double or Jet.
 template <typename T>
 std::vector<T> CepstrumPrewhiten(const std::vector<T>& x);
 
 extern template std::vector<double> CepstrumPrewhiten<double>(const std::vector<double>& x);
-extern template std::vector<ceres::Jet<double, 8>> CepstrumPrewhiten<ceres::Jet<double, 8>>(
-    const std::vector<ceres::Jet<double, 8>>& x);
+extern template std::vector<Jet> CepstrumPrewhiten<Jet>(
+    const std::vector<Jet>& x);
 
 }  // namespace bearingcal
 
