@@ -52,23 +52,95 @@ DEFINE_int32(harmonics, 0, "vibration studies: BPFO orders measured (0: 3)");
 
 namespace {
 
+// A subcommand: its help line and usage, the flags it accepts, and how it runs (the flags into
+// its argument struct, the call, the exit code). The one table of them is Subcommands().
 struct Subcommand {
   const char* summary;
   const char* usage;
   std::vector<std::string> flags;
+  int (*run)(const char* argv0);
 };
+
+// Whether a flag was left at its default (a default that means "not given").
+bool IsDefault(const char* flag) { return gflags::GetCommandLineFlagInfoOrDie(flag).is_default; }
+
+bearingcal::DiagnoseArgs DiagnoseFlags() {
+  bearingcal::DiagnoseArgs d;
+  d.record = FLAGS_record;
+  d.channel = FLAGS_channel;
+  d.fs_hz = FLAGS_fs_hz;
+  d.rpm = FLAGS_rpm;
+  d.bearing = FLAGS_bearing;
+  d.band = FLAGS_band;
+  d.prewhiten = FLAGS_prewhiten;
+  d.json = FLAGS_json;
+  d.plot = FLAGS_plot;
+  d.csv = FLAGS_csv;
+  return d;
+}
+
+bearingcal::CalibrateArgs CalibrateFlags() {
+  return {FLAGS_config, FLAGS_out_dir, FLAGS_quiet, FLAGS_record,
+          IsDefault("channel") ? "" : FLAGS_channel};
+}
+
+int RunFrequencies(const char*) {
+  return bearingcal::RunFrequencies({FLAGS_bearing, FLAGS_rpm, FLAGS_json}, std::cout, std::cerr);
+}
+int RunSimulate(const char*) {
+  bearingcal::SimulateArgs s{FLAGS_config, FLAGS_duration_s, FLAGS_out, FLAGS_json,
+                             FLAGS_mat_name};
+  return bearingcal::RunSimulate(s, std::cout, std::cerr);
+}
+int RunStudy(const char*) {
+  bearingcal::StudyArgs s{FLAGS_name, FLAGS_out_dir, FLAGS_bearing, FLAGS_svg};
+  s.config = FLAGS_config;
+  s.duration_s = FLAGS_duration_s;
+  s.rpms = FLAGS_rpms;
+  s.loads_n = FLAGS_loads_n;
+  s.friction = FLAGS_friction;
+  s.harmonics = FLAGS_harmonics;
+  s.band = IsDefault("band") ? "" : FLAGS_band;
+  return bearingcal::RunStudy(s, std::cout, std::cerr);
+}
+int RunDiagnose(const char*) { return bearingcal::RunDiagnose(DiagnoseFlags(), std::cout, std::cerr); }
+int RunEnvelope(const char*) { return bearingcal::RunEnvelope(DiagnoseFlags(), std::cout, std::cerr); }
+int RunBatch(const char* argv0) {
+  bearingcal::BatchArgs b;
+  b.manifest = FLAGS_manifest;
+  b.out_dir = FLAGS_out_dir;
+  b.jobs = FLAGS_jobs;
+  b.shard = FLAGS_shard;
+  b.quiet = FLAGS_quiet;
+  char self[4096];
+  const ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
+  b.executable = n > 0 ? std::string(self, static_cast<size_t>(n)) : std::string(argv0);
+  return bearingcal::RunBatch(b, std::cout, std::cerr);
+}
+int RunCalibrate(const char*) {
+  return bearingcal::RunCalibrate(CalibrateFlags(), std::cout, std::cerr);
+}
+int RunCheck(const char*) { return bearingcal::RunCheck(FLAGS_config, std::cout, std::cerr); }
+int RunReport(const char*) {
+  bearingcal::ReportArgs r{FLAGS_in, FLAGS_out_dir.empty() ? FLAGS_out : FLAGS_out_dir};
+  return bearingcal::RunReport(r, std::cout, std::cerr);
+}
+int RunSummary(const char*) {
+  return bearingcal::RunBatchSummary(FLAGS_manifest, FLAGS_out_dir, std::cout, std::cerr);
+}
+int RunTwin(const char*) { return bearingcal::RunTwin(CalibrateFlags(), std::cout, std::cerr); }
 
 const std::map<std::string, Subcommand>& Subcommands() {
   static const std::map<std::string, Subcommand> kCommands = {
       {"frequencies",
        {"the four fault frequencies of a bearing at a shaft speed",
         "bearingcal frequencies --bearing=FILE --rpm=R [--json=FILE]",
-        {"bearing", "rpm", "json"}}},
+        {"bearing", "rpm", "json"}, RunFrequencies}},
       {"simulate",
        {"run the 5-DOF lubricated bearing model from a run config",
         "bearingcal simulate --config=FILE [--duration_s=S] --out=FILE.csv|FILE.mat [--json=FILE] "
         "[--mat_name=NAME]",
-        {"config", "duration_s", "out", "json", "mat_name"}}},
+        {"config", "duration_s", "out", "json", "mat_name"}, RunSimulate}},
       {"study",
        {"the paper's film, stiffness (Figs 7-10) and vibration (Figs 20-26) studies: CSV, SVG, md",
         "bearingcal study --name=film_vs_load|film_vs_speed|stiffness_vs_load|stiffness_vs_speed|"
@@ -76,41 +148,41 @@ const std::map<std::string, Subcommand>& Subcommands() {
         "[--bearing=FILE (film/stiffness)] [--config=RUN.yaml --rpms=R1,R2,... --loads_n=F1,F2,... "
         "--friction=MU --duration_s=S --harmonics=K --band=LO:HI (vibration)]",
         {"name", "out_dir", "bearing", "svg", "config", "rpms", "loads_n", "friction", "duration_s",
-         "harmonics", "band"}}},
+         "harmonics", "band"}, RunStudy}},
       {"diagnose",
        {"envelope diagnosis of a recording: band, squared envelope spectrum, fault verdict",
         "bearingcal diagnose --record=FILE [--channel=DE] [--fs_hz=F] [--rpm=R] --bearing=FILE "
         "[--band=protrugram|kurtogram|LO:HI] [--prewhiten] [--json=FILE] [--plot=FILE.svg]",
-        {"record", "channel", "fs_hz", "rpm", "bearing", "band", "prewhiten", "json", "plot"}}},
+        {"record", "channel", "fs_hz", "rpm", "bearing", "band", "prewhiten", "json", "plot"}, RunDiagnose}},
       {"envelope",
        {"export the squared envelope spectrum of a recording as CSV",
         "bearingcal envelope --record=FILE [--channel=DE] [--fs_hz=F] [--rpm=R] --bearing=FILE "
         "[--band=protrugram|kurtogram|LO:HI] [--prewhiten] --csv=FILE",
-        {"record", "channel", "fs_hz", "rpm", "bearing", "band", "prewhiten", "csv"}}},
+        {"record", "channel", "fs_hz", "rpm", "bearing", "band", "prewhiten", "csv"}, RunEnvelope}},
       {"batch",
        {"run the calibrations, twins, simulations or diagnoses of a manifest, resumably",
         "bearingcal batch --manifest=FILE --out_dir=DIR [--jobs=N] [--shard=I/N] [--quiet]",
-        {"manifest", "out_dir", "jobs", "shard", "quiet"}}},
+        {"manifest", "out_dir", "jobs", "shard", "quiet"}, RunBatch}},
       {"calibrate",
        {"fit free model parameters to measured envelope spectra (writes DIR/report.json)",
         "bearingcal calibrate --config=FILE --out_dir=DIR [--record=FILE [--channel=DE]] [--quiet]",
-        {"config", "out_dir", "record", "channel", "quiet"}}},
+        {"config", "out_dir", "record", "channel", "quiet"}, RunCalibrate}},
       {"check",
        {"validate a run or calibration config, or a batch manifest, without running it",
         "bearingcal check --config=FILE",
-        {"config"}}},
+        {"config"}, RunCheck}},
       {"report",
        {"regenerate report.md and report.html from a calibration's report.json",
         "bearingcal report --in=DIR/report.json --out=DIR (or --out_dir=DIR)",
-        {"in", "out", "out_dir"}}},
+        {"in", "out", "out_dir"}, RunReport}},
       {"summary",
        {"summary.csv and summary.md over a manifest's item folders (e.g. after shards)",
         "bearingcal summary --manifest=FILE --out_dir=DIR",
-        {"manifest", "out_dir"}}},
+        {"manifest", "out_dir"}, RunSummary}},
       {"twin",
        {"twin experiment: simulate a record from hidden true parameters, calibrate, compare",
         "bearingcal twin --config=FILE --out_dir=DIR [--quiet]",
-        {"config", "out_dir", "quiet"}}},
+        {"config", "out_dir", "quiet"}, RunTwin}},
   };
   return kCommands;
 }
@@ -200,67 +272,7 @@ int Main(int argc, char** argv) {
       return bearingcal::kExitBadInput;
     }
   }
-  if (sub == "frequencies") {
-    bearingcal::FrequenciesArgs f{FLAGS_bearing, FLAGS_rpm, FLAGS_json};
-    return bearingcal::RunFrequencies(f, std::cout, std::cerr);
-  }
-  if (sub == "simulate") {
-    bearingcal::SimulateArgs s{FLAGS_config, FLAGS_duration_s, FLAGS_out, FLAGS_json,
-                               FLAGS_mat_name};
-    return bearingcal::RunSimulate(s, std::cout, std::cerr);
-  }
-  if (sub == "diagnose" || sub == "envelope") {
-    bearingcal::DiagnoseArgs d;
-    d.record = FLAGS_record;
-    d.channel = FLAGS_channel;
-    d.fs_hz = FLAGS_fs_hz;
-    d.rpm = FLAGS_rpm;
-    d.bearing = FLAGS_bearing;
-    d.band = FLAGS_band;
-    d.prewhiten = FLAGS_prewhiten;
-    d.json = FLAGS_json;
-    d.plot = FLAGS_plot;
-    d.csv = FLAGS_csv;
-    return sub == "diagnose" ? bearingcal::RunDiagnose(d, std::cout, std::cerr)
-                             : bearingcal::RunEnvelope(d, std::cout, std::cerr);
-  }
-  if (sub == "check") return bearingcal::RunCheck(FLAGS_config, std::cout, std::cerr);
-  if (sub == "report") {
-    bearingcal::ReportArgs r{FLAGS_in, FLAGS_out_dir.empty() ? FLAGS_out : FLAGS_out_dir};
-    return bearingcal::RunReport(r, std::cout, std::cerr);
-  }
-  if (sub == "batch") {
-    bearingcal::BatchArgs b;
-    b.manifest = FLAGS_manifest;
-    b.out_dir = FLAGS_out_dir;
-    b.jobs = FLAGS_jobs;
-    b.shard = FLAGS_shard;
-    b.quiet = FLAGS_quiet;
-    char self[4096];
-    const ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
-    b.executable = n > 0 ? std::string(self, static_cast<size_t>(n)) : std::string(argv[0]);
-    return bearingcal::RunBatch(b, std::cout, std::cerr);
-  }
-  if (sub == "summary") {
-    return bearingcal::RunBatchSummary(FLAGS_manifest, FLAGS_out_dir, std::cout, std::cerr);
-  }
-  if (sub == "calibrate" || sub == "twin") {
-    gflags::CommandLineFlagInfo channel;
-    gflags::GetCommandLineFlagInfo("channel", &channel);
-    bearingcal::CalibrateArgs c{FLAGS_config, FLAGS_out_dir, FLAGS_quiet, FLAGS_record,
-                                channel.is_default ? "" : FLAGS_channel};
-    return sub == "calibrate" ? bearingcal::RunCalibrate(c, std::cout, std::cerr)
-                              : bearingcal::RunTwin(c, std::cout, std::cerr);
-  }
-  bearingcal::StudyArgs s{FLAGS_name, FLAGS_out_dir, FLAGS_bearing, FLAGS_svg};
-  s.config = FLAGS_config;
-  s.duration_s = FLAGS_duration_s;
-  s.rpms = FLAGS_rpms;
-  s.loads_n = FLAGS_loads_n;
-  s.friction = FLAGS_friction;
-  s.harmonics = FLAGS_harmonics;
-  s.band = gflags::GetCommandLineFlagInfoOrDie("band").is_default ? "" : FLAGS_band;
-  return bearingcal::RunStudy(s, std::cout, std::cerr);
+  return it->second.run(argv[0]);
 }
 
 }  // namespace
