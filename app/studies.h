@@ -26,7 +26,7 @@
 // reading (every quantity is a power of Q); absolute values do: if F were the bearing load, Q =
 // 5F/9 would make the films 4.4 % thicker and the stiffnesses 18 % lower.
 //
-// Per row (MODEL.md §3): h_min and h_c (Hamrock–Dowson 1977) at both races; film stiffness
+// Per row (docs/model.md §3): h_min and h_c (Hamrock–Dowson 1977) at both races; film stiffness
 // k_f = Q/(e·h) with e = 0.073 for h_min or 0.067 for h_c (options.formula); Hertz tangent
 // stiffness k_H = 1.5 K_c^(2/3) Q^(1/3); ball stiffness Hertz-only (1/k_H,i + 1/k_H,o)⁻¹ and
 // comprehensive (1/k_H,i + 1/k_f,i + 1/k_H,o + 1/k_f,o)⁻¹, and their ratio.

@@ -490,7 +490,7 @@ std::string Summary(const StudyDefinition& def, const VibrationStudyOptions& o, 
   s << " " << g.conditions.size() << " simulations in " << StudyFixed(r.wall_s, 1) << " s.\n";
   if (def.friction) {
     s << "* With friction: μ = " << StudyNum(o.friction_coefficient)
-      << " (the paper gives none; MODEL.md §5: EHL traction 0.001–0.05; the top of the range, "
+      << " (the paper gives none; docs/model.md §5: EHL traction 0.001–0.05; the top of the range, "
          "friction's largest plausible effect). Without: μ = 0.\n";
   } else {
     s << "* No sliding friction (μ = 0, the paper's \"Ff = 0\").\n";
@@ -812,7 +812,7 @@ bool VibrationStudyOptions::IsValid(std::string* error) const {
   if (!(friction_coefficient > 0.0 && friction_coefficient <= 0.5)) {
     m << "friction_coefficient must lie in (0, 0.5] (got " << friction_coefficient
       << "); it is μ of the \"with friction\" runs, default " << kDefaultStudyFrictionCoefficient
-      << " (MODEL.md §5: 0.001-0.05)";
+      << " (docs/model.md §5: 0.001-0.05)";
   } else if (!(duration_s > 0.0 && duration_s <= 60.0)) {
     m << "duration_s must lie in (0, 60] s (got " << duration_s
       << "); 1-2 s resolves the harmonics (0.5-1 Hz)";

@@ -18,7 +18,7 @@
 // The base run. Every condition starts from one run config (options.config; by default
 // configs/runs/cwru_198_outer_014.yaml: SKF 6205, the 0.014 in outer-race defect at the bottom of
 // the load zone, the Sawalhi-type rig with its resonator at 3.3 kHz, the bearing-load path of
-// MODEL.md §5, slip jitter with a fixed seed) loaded with LoadRunConfig (workflows/run_config.h), and
+// docs/model.md §5, slip jitter with a fixed seed) loaded with LoadRunConfig (workflows/run_config.h), and
 // overrides only:
 //   setup.shaft_rpm            the condition's speed;
 //   params.radial_load_n       the condition's load (the load the bearing carries with
@@ -102,7 +102,7 @@ bool IsVibrationStudy(const std::string& name);
 // configs/runs/cwru_198_outer_014.yaml in the shipped config directory.
 std::string DefaultVibrationStudyConfig();
 
-// The paper gives no friction coefficient; MODEL.md §5 puts the EHL traction coefficient at
+// The paper gives no friction coefficient; docs/model.md §5 puts the EHL traction coefficient at
 // 0.001–0.05. The studies take the top of that range, which gives friction its largest plausible
 // effect (the base config's own 0.01 would give 25 times less, the effect being O(μ²)).
 inline constexpr double kDefaultStudyFrictionCoefficient = 0.05;

@@ -1,6 +1,6 @@
 // Deep-groove ball bearing geometry and rolling kinematics.
 //
-// Notation (MODEL.md §1): Z balls of diameter d on pitch diameter D, contact angle α, shaft speed
+// Notation (docs/model.md §1): Z balls of diameter d on pitch diameter D, contact angle α, shaft speed
 // f_r = rpm/60, γ = (d/D) cos α. The inner race turns with the shaft, the outer race is fixed.
 //
 //   FTF  = ½ f_r (1 − γ)            cage (fundamental train) frequency

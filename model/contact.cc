@@ -10,7 +10,7 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr int kMaxEllipticityIterations = 100;
 constexpr double kEllipticityTolerance = 1e-12;
 
-// Brewe–Hamrock (1977) curve fits, MODEL.md §2.
+// Brewe–Hamrock (1977) curve fits, docs/model.md §2.
 Ellipticity BreweHamrock(double radius_ratio) {
   Ellipticity e;
   e.k = 1.0339 * std::pow(radius_ratio, 0.6360);
@@ -19,7 +19,7 @@ Ellipticity BreweHamrock(double radius_ratio) {
   return e;
 }
 
-// Hamrock (1994) simplified formulas, MODEL.md §2 (S5).
+// Hamrock (1994) simplified formulas, docs/model.md §2 (S5).
 Ellipticity HamrockSimplified(double radius_ratio) {
   constexpr double kQa = 0.5 * kPi - 1.0;
   Ellipticity e;

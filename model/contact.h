@@ -1,6 +1,6 @@
 // Hertz point contact between a ball and its races: curvature, ellipticity, load–deflection law.
 //
-// Model (MODEL.md §2). A ball of diameter d rolls in grooves of radius f·d (f = conformity) on
+// Model (docs/model.md §2). A ball of diameter d rolls in grooves of radius f·d (f = conformity) on
 // pitch diameter D, contact angle α, γ = (d/D) cos α. For each ball–race contact:
 //
 //   R_x = d(1 − γ)/2 (inner, convex race)   R_x = d(1 + γ)/2 (outer, concave race)   rolling dir.
@@ -25,8 +25,8 @@
 // k_i = 9.34, k_o = 7.27, K_i = 2.56e10, K_o = 2.71e10, K_b = 9.30e9 N/m^1.5.
 //
 // Sources: Hamrock, Fundamentals of Fluid Film Lubrication (1994) ch. 3 (curvature, E', K_c,
-// simplified ellipticity; MODEL.md S5); Brewe & Hamrock, J. Lubr. Technol. 99 (1977) 485 (curve
-// fits); the exact fixed-point form as in MODEL.md S6; Harris, Rolling Bearing Analysis (K_b, and
+// simplified ellipticity; docs/model.md S5); Brewe & Hamrock, J. Lubr. Technol. 99 (1977) 485 (curve
+// fits); the exact fixed-point form as in docs/model.md S6; Harris, Rolling Bearing Analysis (K_b, and
 // the cross-check K = 2.15e5 Σρ^−½ δ*^−3/2 N/mm^1.5); Abramowitz & Stegun 17.6 (AGM).
 //
 // Example:
@@ -62,7 +62,7 @@ enum class EllipticityMethod { kExact, kBreweHamrock, kHamrockSimplified };
 
 struct Ellipticity {
   double k = 0;            // a/b, semi-axis across the groove over semi-axis along rolling
-  double first_kind = 0;   // complete elliptic integral K(e) ("F" in MODEL.md)
+  double first_kind = 0;   // complete elliptic integral K(e) ("F" in docs/model.md)
   double second_kind = 0;  // complete elliptic integral E(e) ("ε")
   int iterations = 0;      // fixed-point iterations used (exact method; 0 for the curve fits)
 };

@@ -1,5 +1,5 @@
 // Local defects: where they are, how wide their angular window is, how deep a ball drops into them,
-// and the shape of that drop (MODEL.md §4, decision 5).
+// and the shape of that drop (docs/model.md §4, decision 5).
 //
 // A defect of circumferential length L on a surface of radius R_s spans the angle
 //   Δφ = 2 arcsin(L / (2 R_s)),   R_s = (D+d)/2 (outer race), (D−d)/2 (inner race), d/2 (ball).
@@ -18,7 +18,7 @@
 // and carried through the load zone once per revolution); a ball defect spins with its ball and
 // strikes the outer and the inner race alternately (2·BSF), carried round at the cage speed.
 //
-// Sources: Sawalhi & Randall MSSP 22 (2008); public Modelica bench S2 of MODEL.md (depth cap,
+// Sources: Sawalhi & Randall MSSP 22 (2008); public Modelica bench S2 of docs/model.md (depth cap,
 // window).
 //
 // Example:

@@ -1,6 +1,6 @@
 // The 5-DOF lubricated ball-bearing model: equations of motion, contact law, static equilibrium.
 //
-// Degrees of freedom (MODEL.md §5, decision 1; y vertical, positive up):
+// Degrees of freedom (docs/model.md §5, decision 1; y vertical, positive up):
 //   shaft + inner ring (x_s, y_s), pedestal + outer ring (x_p, y_p), unit resonator y_b on the
 //   pedestal in y. State X = [x_s, y_s, x_p, y_p, y_b, ẋ_s, ẏ_s, ẋ_p, ẏ_p, ẏ_b].
 //
@@ -21,9 +21,9 @@
 // with δ̇_j = (ẋ_s − ẋ_p) cos θ_j + (ẏ_s − ẏ_p) sin θ_j, the approach rate of the rings along the
 // ball line [INF: the kinematic terms of dδ/dt are left out, so the defect edge does not act as a
 // damper]. The friction acts on the shaft against its rotation: the inner race leads the balls in
-// the load zone, as it does when it drives the cage against drag [INF, MODEL.md §5, §7].
+// the load zone, as it does when it drives the cage against drag [INF, docs/model.md §5, §7].
 //
-// The oil film (MODEL.md §3.4, decision 4) enters δ with a plus sign (it consumes clearance):
+// The oil film (docs/model.md §3.4, decision 4) enters δ with a plus sign (it consumes clearance):
 //   kReferenceLoad  h_film = h_i + h_o at a reference ball load Q_ref (the largest static ball
 //   load);
 //                   K is the series Hertz–film constant K_eff = [k_ball(Q_ref)/(1.5

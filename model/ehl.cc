@@ -7,7 +7,7 @@
 namespace bearingcal {
 namespace {
 
-// Hamrock–Dowson (1977) coefficients and exponents, MODEL.md §3.1.
+// Hamrock–Dowson (1977) coefficients and exponents, docs/model.md §3.1.
 struct FilmCoefficients {
   double factor, speed_exp, material_exp, load_exp, ellipticity_weight, ellipticity_exp;
 };

@@ -1,7 +1,7 @@
 // Isothermal elastohydrodynamic (EHL) oil film at a ball–race contact, its stiffness, and the
 // "comprehensive" stiffness of one ball (Hertz and film compliances in series).
 //
-// Model (MODEL.md §3). With R_x, k and E' from contact.h, η₀ the viscosity at ambient pressure,
+// Model (docs/model.md §3). With R_x, k and E' from contact.h, η₀ the viscosity at ambient pressure,
 // α_p the pressure–viscosity coefficient, u the mean entrainment speed and Q the contact load:
 //
 //   U = η₀ u / (E' R_x),   G = α_p E',   W = Q / (E' R_x²)                     (dimensionless)
@@ -19,9 +19,9 @@
 // Units: SI (m, m/s, N, Pa, Pa·s, m²/N). Films in m (the SKF 6205, f = 0.52, u = 3 m/s, η₀ = 0.05
 // Pa·s, α_p = 2.2e-8 m²/N, Q = 500 N: h_min,i = 0.360 µm, h_min,o = 0.434 µm).
 //
-// Sources: Hamrock & Dowson, J. Lubr. Technol. 99 (1977) 264 (film formulas; MODEL.md S7, S8);
+// Sources: Hamrock & Dowson, J. Lubr. Technol. 99 (1977) 264 (film formulas; docs/model.md S7, S8);
 // Hamrock, Fundamentals of Fluid Film Lubrication (1994) (dimensionless groups; S5, S9); the
-// series "comprehensive" stiffness as described by the seed paper (MODEL.md §3.3).
+// series "comprehensive" stiffness as described by the seed paper (docs/model.md §3.3).
 //
 // Example:
 //   BearingGeometry g = Skf6205();
@@ -74,7 +74,7 @@ double FilmLoadExponent(FilmFormula formula);
 // zero film under load (a rigid film adds no compliance).
 double FilmStiffness(double load_n, double film_thickness_m, FilmFormula formula);
 
-// One ball between both races at ball load Q (MODEL.md §3.3). Both contacts see the same
+// One ball between both races at ball load Q (docs/model.md §3.3). Both contacts see the same
 // entrainment speed u (true for the kinematic u of bearing.h) and the same load Q.
 struct BallStiffness {
   double film_inner_m = 0, film_outer_m = 0;                // h at each race (of `formula`)

@@ -1,6 +1,6 @@
 // Runs the bearing model in time: step choice, integration, anti-alias filtering, decimation.
 //
-// Pipeline (MODEL.md §8, decision 7):
+// Pipeline (docs/model.md §8, decision 7):
 //   1. PrepareModel: static equilibrium, film and contact damping at the reference load.
 //   2. Step: integer fractions of the output period T_out = 1/f_out. The coarse step T_out/M_c is
 //      the largest with h·ω_max ≤ max_h_omega (M_c ≥ 2), where ω_max is the largest |λ| of the

@@ -3,7 +3,7 @@
 // Ratio laws (bigger defect, louder signal) cannot see a wrong absolute level: doubling the
 // resonator damping in model/dynamics.cc passed the dynamics, simulator, jet and calibrate tests.
 // These tests pin the level itself:
-//   1. the unit resonator (MODEL.md §5: m_r ÿ_b + c_r(ẏ_b − ẏ_p) + k_r(y_b − y_p) = −m_r g), driven
+//   1. the unit resonator (docs/model.md §5: m_r ÿ_b + c_r(ẏ_b − ẏ_p) + k_r(y_b − y_p) = −m_r g), driven
 //      through BearingDynamics::Derivatives with the pedestal held still, against the textbook
 //      single-degree-of-freedom step and impulse responses;
 //   2. the RMS of the README's default case (simplified: no film, no friction, no gravity) from
@@ -103,7 +103,7 @@ std::vector<std::pair<double, double>> Maxima(const std::vector<double>& y, doub
   return out;
 }
 
-// The published 15 kHz, 5 % resonator (MODEL.md §6, the model's defaults) and the 3.3 kHz one of
+// The published 15 kHz, 5 % resonator (docs/model.md §6, the model's defaults) and the 3.3 kHz one of
 // the README's default rig (configs/rigs/sawalhi_3k3.yaml).
 std::vector<Resonator> Resonators() {
   const ModelParameters<double> defaults;
@@ -114,7 +114,7 @@ std::vector<Resonator> Resonators() {
 }
 
 TEST(UnitResonator, DefaultsAreTheFifteenKilohertzFivePercentResonator) {
-  // MODEL.md §6: k_r = 8.8826e9 N/m, c_r = 9424.8 N s/m, m_r = 1 kg give 15.000 kHz and ζ = 0.0500.
+  // docs/model.md §6: k_r = 8.8826e9 N/m, c_r = 9424.8 N s/m, m_r = 1 kg give 15.000 kHz and ζ = 0.0500.
   const Resonator r = Resonators()[0];
   EXPECT_NEAR(r.wn() / (2.0 * kPi), 15000.0, 0.5);
   EXPECT_NEAR(r.zeta(), 0.05, 1e-5);
@@ -212,7 +212,7 @@ struct Rig {
   double mp = 6.638, kp = 1.51e7, cp = 2210.7;
   double mr = 1.0, kr = std::pow(2.0 * kPi * 3300.0, 2), cr = 2.0 * 0.05 * std::sqrt(kr);
   double kb = 9.3e9, clearance = 5e-6, loss = 0.05, bearing_load = 500.0;
-  // The 6205 (MODEL.md §1) and the defect (MODEL.md §4).
+  // The 6205 (docs/model.md §1) and the defect (docs/model.md §4).
   int z = 9;
   double d = 0.3126 * 0.0254, dp = 1.537 * 0.0254, rpm = 1772.0;
   double length = 0.007 * 0.0254, depth = 0.011 * 0.0254, entry = 0.2, angle = 1.5 * kPi;
@@ -338,7 +338,7 @@ TEST(DefaultCaseLevel, RmsMatchesAnIndependentImplementation) {
   p.contact_stiffness_n_per_m1_5 = rig.kb;
   p.friction_coefficient = 0.0;
   p.defect_depth_m = rig.drop();
-  // MODEL.md §4: H_r = 0.827 µm with the race sagitta.
+  // docs/model.md §4: H_r = 0.827 µm with the race sagitta.
   EXPECT_NEAR(p.defect_depth_m, 0.827e-6, 0.002e-6);
   SimulationOptions o;
   o.output_fs_hz = 120000.0;

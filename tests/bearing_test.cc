@@ -1,4 +1,4 @@
-// Bearing kinematics against the published CWRU fault multiples and MODEL.md §1 figures.
+// Bearing kinematics against the published CWRU fault multiples and docs/model.md §1 figures.
 #include "model/bearing.h"
 
 #include <cmath>
@@ -34,7 +34,7 @@ TEST(FaultFrequencies, Skf6203MatchesCwruMultiples) {
 }
 
 TEST(FaultFrequencies, PaperOperatingPoints) {
-  // MODEL.md §1: 6205 at 1772 rpm gives BPFO 105.87 Hz; ER-16K at 1500 rpm gives 89.31 Hz.
+  // docs/model.md §1: 6205 at 1772 rpm gives BPFO 105.87 Hz; ER-16K at 1500 rpm gives 89.31 Hz.
   const FaultFrequencies f = ComputeFaultFrequencies(Skf6205(), 1772.0);
   EXPECT_NEAR(f.bpfo_hz, 105.87, 0.005);
   EXPECT_NEAR(f.bpfi_hz, 159.93, 0.005);
@@ -47,7 +47,7 @@ TEST(FaultFrequencies, PaperOperatingPoints) {
 }
 
 TEST(Kinematics, PureRollingHasNoSliding) {
-  // MODEL.md §7: with no slip both contacts roll without sliding.
+  // docs/model.md §7: with no slip both contacts roll without sliding.
   const BearingGeometry g = Skf6205();
   const double ws = ShaftAngularSpeed(1772.0);
   const double wc = CageAngularSpeed(g, 1772.0);
@@ -55,11 +55,11 @@ TEST(Kinematics, PureRollingHasNoSliding) {
   const double d = g.ball_diameter_m;
   EXPECT_NEAR((ws - wc) * g.InnerRaceRadius() - wb * d / 2.0, 0.0, 1e-12);
   EXPECT_NEAR(wc * g.OuterRaceRadius() - wb * d / 2.0, 0.0, 1e-12);
-  EXPECT_NEAR(wc, 73.91, 0.01);  // MODEL.md §1
+  EXPECT_NEAR(wc, 73.91, 0.01);  // docs/model.md §1
 }
 
 TEST(Kinematics, EntrainmentSpeed) {
-  // MODEL.md §3.1: u = ω_s (D² − d²)/(4D) = 1.736 m/s for the 6205 at 1772 rpm.
+  // docs/model.md §3.1: u = ω_s (D² − d²)/(4D) = 1.736 m/s for the 6205 at 1772 rpm.
   EXPECT_NEAR(KinematicEntrainmentSpeed(Skf6205(), 1772.0), 1.736, 0.001);
 }
 

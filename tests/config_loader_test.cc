@@ -180,7 +180,7 @@ TEST(ShippedConfigsTest, Cwru131Values) {
   EXPECT_EQ(p.friction_coefficient, 0.01);
   EXPECT_EQ(s.damping_excitation_rad_s, 0.0);  // bpfo: the dynamics use 2π·BPFO
   EXPECT_FALSE(s.load_zone_mask);
-  // Contact stiffness from the geometry (Hertz, exact ellipticity): MODEL.md §2 gives 9.30e9.
+  // Contact stiffness from the geometry (Hertz, exact ellipticity): docs/model.md §2 gives 9.30e9.
   EXPECT_TRUE(run.contact_stiffness_from_geometry);
   EXPECT_REL_NEAR(p.contact_stiffness_n_per_m1_5, 9.3e9, 0.03);
   EXPECT_DOUBLE_EQ(p.contact_stiffness_n_per_m1_5,

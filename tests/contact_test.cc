@@ -1,4 +1,4 @@
-// Hertz contact of the SKF 6205: numbers from /work/shared/docs/MODEL.md §2 unless noted.
+// Hertz contact of the SKF 6205: numbers from docs/model.md §2 unless noted.
 #include "model/contact.h"
 
 #include <cmath>
@@ -23,7 +23,7 @@ BearingGeometry Skf6205WithConformity(double f_inner, double f_outer) {
 }
 
 TEST(EffectiveModulusTest, IdenticalSteels) {
-  // MODEL.md §2: E = 208 GPa, ν = 0.3 gives E' = E/(1 − ν²) = 2.2857e11 Pa (not E'/2).
+  // docs/model.md §2: E = 208 GPa, ν = 0.3 gives E' = E/(1 − ν²) = 2.2857e11 Pa (not E'/2).
   const ElasticMaterial steel;
   EXPECT_REL_NEAR(EffectiveModulus(steel, steel), 2.2857e11, 1e-4);
   EXPECT_REL_NEAR(EffectiveModulus(steel, steel), 2.08e11 / (1.0 - 0.09), 1e-14);
@@ -43,7 +43,7 @@ TEST(EffectiveModulusTest, DissimilarMaterials) {
 }
 
 TEST(RaceContactGeometryTest, Skf6205ByHand) {
-  // MODEL.md §1/§2: d = 0.3126 in, D = 1.537 in; R_x,i = d(D−d)/(2D), R_x,o = d(D+d)/(2D),
+  // docs/model.md §1/§2: d = 0.3126 in, D = 1.537 in; R_x,i = d(D−d)/(2D), R_x,o = d(D+d)/(2D),
   // R_y = f d/(2f−1) = 13 d for f = 0.52.
   const double d = 0.3126 * 0.0254;
   const double D = 1.537 * 0.0254;
@@ -106,7 +106,7 @@ struct EllipticityRow {
 };
 
 TEST(EllipticityTest, ExactMatchesModelTable) {
-  // MODEL.md §2 table, column "k_i / k_o (exact)".
+  // docs/model.md §2 table, column "k_i / k_o (exact)".
   const EllipticityRow rows[] = {{0.515, 0.515, 11.04, 8.61},
                                  {0.52, 0.52, 9.34, 7.27},
                                  {0.515, 0.53, 11.04, 5.72},
@@ -123,7 +123,7 @@ TEST(EllipticityTest, ExactMatchesModelTable) {
 }
 
 TEST(EllipticityTest, ExactIsAConvergedFixedPoint) {
-  // MODEL.md §2: k = {[2F − ε(1+Fρ)]/[ε(1−Fρ)]}^½ with F, ε at e² = 1 − 1/k². Re-evaluate the
+  // docs/model.md §2: k = {[2F − ε(1+Fρ)]/[ε(1−Fρ)]}^½ with F, ε at e² = 1 − 1/k². Re-evaluate the
   // right-hand side at the returned k with independently computed integrals.
   for (double f : {0.515, 0.52, 0.53}) {
     const BearingGeometry g = Skf6205WithConformity(f, f);
@@ -176,7 +176,7 @@ TEST(EllipticityTest, NonConvergenceReturnsTheLastIterate) {
 }
 
 TEST(EllipticityTest, BreweHamrockWithinThreePercentOfExact) {
-  // MODEL.md §2: the Brewe–Hamrock fits agree with the exact values to about 1–3 % in k and
+  // docs/model.md §2: the Brewe–Hamrock fits agree with the exact values to about 1–3 % in k and
   // about 1 % in K. (Measured here: k ≤ 2.6 %, K ≤ 0.1 %, E ≤ 2.7 %, worst at f = 0.53.)
   for (double f : {0.515, 0.52, 0.53}) {
     const BearingGeometry g = Skf6205WithConformity(f, f);
@@ -197,7 +197,7 @@ TEST(EllipticityTest, BreweHamrockWithinThreePercentOfExact) {
 }
 
 TEST(EllipticityTest, HamrockSimplifiedFormulas) {
-  // MODEL.md §2 (S5): k = α_r^(2/π), ε = 1 + q_a/α_r, F = π/2 + q_a ln α_r, q_a = π/2 − 1.
+  // docs/model.md §2 (S5): k = α_r^(2/π), ε = 1 + q_a/α_r, F = π/2 + q_a ln α_r, q_a = π/2 − 1.
   const ContactGeometry c = RaceContactGeometry(Skf6205(), RaceSide::kInner);
   const Ellipticity e = ComputeEllipticity(c, EllipticityMethod::kHamrockSimplified);
   const double qa = 0.5 * kPi - 1.0;
@@ -215,7 +215,7 @@ struct StiffnessRow {
 };
 
 TEST(ContactStiffnessTest, MatchesModelTable) {
-  // MODEL.md §2 table, columns K_i, K_o, K_b [N/m^1.5], E' = 2.2857e11 Pa, exact ellipticity.
+  // docs/model.md §2 table, columns K_i, K_o, K_b [N/m^1.5], E' = 2.2857e11 Pa, exact ellipticity.
   const StiffnessRow rows[] = {{0.515, 0.515, 2.83e10, 2.99e10, 1.03e10},
                                {0.52, 0.52, 2.56e10, 2.71e10, 9.30e9},
                                {0.515, 0.53, 2.83e10, 2.37e10, 9.13e9},
@@ -236,7 +236,7 @@ TEST(ContactStiffnessTest, MatchesModelTable) {
 }
 
 TEST(ContactStiffnessTest, DefaultIsTheProjectDefault) {
-  // MODEL.md §2: default K_b = 9.3e9 N/m^1.5 for f = 0.52; the shipped 6205 has f = 0.52.
+  // docs/model.md §2: default K_b = 9.3e9 N/m^1.5 for f = 0.52; the shipped 6205 has f = 0.52.
   const BearingContactStiffness s = ComputeContactStiffness(Skf6205());
   EXPECT_REL_NEAR(s.combined_n_per_m1_5, 9.30e9, 0.005);
   EXPECT_REL_NEAR(s.inner.k, 9.34, 0.005);
@@ -248,7 +248,7 @@ TEST(ContactStiffnessTest, DefaultIsTheProjectDefault) {
 }
 
 TEST(ContactStiffnessTest, HarrisCrossCheck) {
-  // MODEL.md §2: Harris K = 2.15e5 Σρ^−½ δ*^−3/2 N/mm^1.5, δ* = (2F/π)(π/(2k²ε))^⅓, gives
+  // docs/model.md §2: Harris K = 2.15e5 Σρ^−½ δ*^−3/2 N/mm^1.5, δ* = (2F/π)(π/(2k²ε))^⅓, gives
   // 2.551e10 N/m^1.5 for the 6205 inner contact against 2.557e10 from the Hamrock form.
   const BearingGeometry g = Skf6205();
   const ContactGeometry c = RaceContactGeometry(g, RaceSide::kInner);
@@ -295,7 +295,7 @@ TEST(HertzLawTest, DeflectionInvertsTheLaw) {
     const double delta = HertzDeflection(k, load);
     EXPECT_REL_NEAR(k * std::pow(delta, 1.5), load, 1e-13);
   }
-  // A 6205 ball at 244 N (the Q_max of MODEL.md §2) with K_b = 9.3e9: δ = (244/9.3e9)^⅔, by hand
+  // A 6205 ball at 244 N (the Q_max of docs/model.md §2) with K_b = 9.3e9: δ = (244/9.3e9)^⅔, by hand
   // 8.830 µm.
   EXPECT_REL_NEAR(HertzDeflection(9.3e9, 244.0), 8.830e-6, 1e-3);
 }

@@ -1,4 +1,4 @@
-// Defect geometry (MODEL.md §4 table), profiles and when balls meet the defect.
+// Defect geometry (docs/model.md §4 table), profiles and when balls meet the defect.
 #include "model/defect.h"
 
 #include <cmath>
@@ -18,7 +18,7 @@ DefectSpec Outer(double length_in, bool race_curvature) {
 }
 
 TEST(DefectGeometry, CwruTable) {
-  // MODEL.md §4: L, Δφ, H_r (ball sagitta only / with the race sagitta) for the CWRU pits.
+  // docs/model.md §4: L, Δφ, H_r (ball sagitta only / with the race sagitta) for the CWRU pits.
   const BearingGeometry g = Skf6205();
   const DefectGeometry a = ComputeDefectGeometry(Outer(0.007, false), g);
   EXPECT_NEAR(a.window_rad, 7.57e-3, 0.01e-3);
@@ -64,7 +64,7 @@ TEST(DefectProfile, ShapesAreContinuousAndBounded) {
       prev = v;
     }
   }
-  // Sine entry: 0 at the edges, 1 across the flat, continuous at the corners (MODEL.md §4 fix).
+  // Sine entry: 0 at the edges, 1 across the flat, continuous at the corners (docs/model.md §4 fix).
   EXPECT_NEAR(DefectProfileValue(DefectProfile::kSineEntryFlatExit, 0.2, 0.0), 0.0, 1e-15);
   EXPECT_NEAR(DefectProfileValue(DefectProfile::kSineEntryFlatExit, 0.2, 0.2), 1.0, 1e-15);
   EXPECT_NEAR(DefectProfileValue(DefectProfile::kSineEntryFlatExit, 0.2, 0.5), 1.0, 1e-15);

@@ -212,7 +212,7 @@ TEST(PartlyDiagnosable, Record198IsReportedWithItsEvidence) {
   const DiagnoseResult r = Diagnose("198");
   std::printf("198: %s\n", Describe(r).c_str());
   EXPECT_FALSE(r.diagnosis.explanation.empty());
-  // The nominal line: 3.5848 × 1772/60 = 105.87 Hz (MODEL.md §1). Catches the wrong speed or
+  // The nominal line: 3.5848 × 1772/60 = 105.87 Hz (docs/model.md §1). Catches the wrong speed or
   // geometry in the diagnosis.
   EXPECT_NEAR(r.frequencies.bpfo_hz, 105.87, 0.01);
   for (int order = 1; order <= 5; ++order) {

@@ -1,4 +1,4 @@
-// Static equilibrium and the equations of motion against hand calculations and MODEL.md figures.
+// Static equilibrium and the equations of motion against hand calculations and docs/model.md figures.
 #include "model/dynamics.h"
 
 #include <cmath>
@@ -15,7 +15,7 @@ ModelSetup DrySetup() {
   s.shaft_rpm = 1772.0;
   s.film_model = FilmModel::kOff;
   s.gravity = false;
-  // Ball 1 at the bottom of the bearing (θ = 270°), as in the MODEL.md §2 static check.
+  // Ball 1 at the bottom of the bearing (θ = 270°), as in the docs/model.md §2 static check.
   s.initial_cage_angle_rad = 1.5 * 3.14159265358979323846;
   return s;
 }
@@ -54,7 +54,7 @@ TEST(StaticEquilibrium, LinearCaseWithoutContact) {
 }
 
 TEST(StaticEquilibrium, HertzStaticCheck) {
-  // MODEL.md §2: W = 500 N through the bearing, zero clearance, K_b = 9.3e9 N/m^1.5, a ball at the
+  // docs/model.md §2: W = 500 N through the bearing, zero clearance, K_b = 9.3e9 N/m^1.5, a ball at the
   // bottom: Q_max = 244 N (Stribeck's 5W/Z = 278 N) and a radial deflection of 8.8 µm.
   PreparedModel<double> pm;
   std::string error;
@@ -94,7 +94,7 @@ TEST(StaticEquilibrium, IsAnEquilibriumOfTheDynamics) {
     if (mode == LoadMode::kBearingLoad) {
       EXPECT_NEAR(-forces.fy, 500.0, 1e-6);
     }
-    // The bearing force recomputed here from MODEL.md §5 with the prepared constants: each loaded
+    // The bearing force recomputed here from docs/model.md §5 with the prepared constants: each loaded
     // ball carries Q_j = K δ_j^{3/2}, δ_j = Δx cos θ_j + Δy sin θ_j − c + h_film (velocities are
     // zero, so no contact damping), and the friction μQ_j acts on the pedestal along the shaft's
     // surface motion, the tangent (−sin θ_j, cos θ_j) for θ increasing with the shaft.
@@ -139,7 +139,7 @@ TEST(StaticEquilibrium, IsAnEquilibriumOfTheDynamics) {
 }
 
 TEST(StaticEquilibrium, LoadPathPitfall) {
-  // MODEL.md §5: with k_s = 7.42e7 grounding the shaft, W = 500 N on the shaft puts only ≈ 58 N
+  // docs/model.md §5: with k_s = 7.42e7 grounding the shaft, W = 500 N on the shaft puts only ≈ 58 N
   // (12 %) through the bearing at zero clearance, ≈ 9 N at 5 µm and none at 10 µm.
   ModelSetup s = DrySetup();
   s.load_mode = LoadMode::kShaftForce;
@@ -188,14 +188,14 @@ TEST(StaticEquilibrium, LoadPathPitfall) {
     const double exact = solve(clearances[i]);
     // The Newton solver stops at a force residual below 1e-9 N; 1e-6 N leaves room for it.
     EXPECT_NEAR(pm.bearing_load_n, exact, 1e-6) << "clearance " << clearances[i];
-    // MODEL.md §5 rounds to whole newtons (exact: 58.172, 9.282 and 0 N).
+    // docs/model.md §5 rounds to whole newtons (exact: 58.172, 9.282 and 0 N).
     EXPECT_NEAR(pm.bearing_load_n, expected[i], 0.5) << "clearance " << clearances[i];
   }
   EXPECT_EQ(solve(10e-6), 0.0);
 }
 
 TEST(StaticEquilibrium, FilmConsumesClearance) {
-  // MODEL.md §3.4: the film enters δ with a plus sign, so at a given bearing load the rings sit
+  // docs/model.md §3.4: the film enters δ with a plus sign, so at a given bearing load the rings sit
   // closer by about h_i + h_o; the effective constant is ≈ 0.991 K_b at 500 N (u = 3 m/s).
   ModelSetup s = DrySetup();
   s.entrainment_speed_m_s = 3.0;
@@ -211,7 +211,7 @@ TEST(StaticEquilibrium, FilmConsumesClearance) {
   const double dy_dry = dry.initial_state[kYs] - dry.initial_state[kYp];
   const double dy_wet = wet.initial_state[kYs] - wet.initial_state[kYp];
   EXPECT_NEAR(dy_wet - dy_dry, h, 0.1e-6);
-  // K_eff = K_b (k_ball/k_Hertz)^{3/2} at the reference load (MODEL.md §3.4 (b)); 0.991 at 500 N,
+  // K_eff = K_b (k_ball/k_Hertz)^{3/2} at the reference load (docs/model.md §3.4 (b)); 0.991 at 500 N,
   // a little lower at the ≈ 330 N the largest ball carries here.
   const BallStiffness bs = ComputeBallStiffness(s.geometry, s.lubricant, 3.0, wet.max_ball_load_n,
                                                 FilmFormula::kMinimum);

@@ -1,5 +1,5 @@
 // Isothermal EHL film and comprehensive stiffness of the SKF 6205: numbers from
-// /work/shared/docs/MODEL.md §3 unless noted. Paper conditions: f = 0.52, u = 3 m/s,
+// docs/model.md §3 unless noted. Paper conditions: f = 0.52, u = 3 m/s,
 // η₀ = 0.05 Pa·s, α_p = 2.2e-8 m²/N, E' = 2.2857e11 Pa.
 #include "model/ehl.h"
 
@@ -18,7 +18,7 @@ namespace {
 #define EXPECT_REL_NEAR(actual, expected, tol) \
   EXPECT_NEAR((actual), (expected), (tol)*std::fabs(static_cast<double>(expected)))
 
-constexpr double kPaperSpeed = 3.0;  // m/s, MODEL.md §3.1
+constexpr double kPaperSpeed = 3.0;  // m/s, docs/model.md §3.1
 
 // One race contact of the 6205 with everything FilmThickness needs.
 struct Race {
@@ -73,7 +73,7 @@ TEST(LubricantTest, RejectsUnphysicalValues) {
 }
 
 TEST(FilmGroupsTest, PaperValuesAt500N) {
-  // MODEL.md §3.1: G = 5029; at u = 3 m/s U_i = 2.08e-10, U_o = 1.37e-10; at 500 N
+  // docs/model.md §3.1: G = 5029; at u = 3 m/s U_i = 2.08e-10, U_o = 1.37e-10; at 500 N
   // W_i = 2.19e-4, W_o = 9.58e-5.
   const Lubricant lub;
   const Race in = MakeRace(RaceSide::kInner);
@@ -94,7 +94,7 @@ TEST(FilmGroupsTest, PaperValuesAt500N) {
 
 TEST(FilmThicknessTest, FormulaByHand) {
   // h_min = R_x 3.63 U^0.68 G^0.49 W^−0.073 (1 − e^(−0.68k)),
-  // h_c = R_x 2.69 U^0.67 G^0.53 W^−0.067 (1 − 0.61 e^(−0.73k)) (MODEL.md §3.1).
+  // h_c = R_x 2.69 U^0.67 G^0.53 W^−0.067 (1 − 0.61 e^(−0.73k)) (docs/model.md §3.1).
   const Lubricant lub;
   const Race in = MakeRace(RaceSide::kInner);
   const FilmGroups g = ComputeFilmGroups(in.geometry, in.e_prime, lub, kPaperSpeed, 500.0);
@@ -111,7 +111,7 @@ TEST(FilmThicknessTest, FormulaByHand) {
   EXPECT_DOUBLE_EQ(FilmLoadExponent(FilmFormula::kCentral), 0.067);
 }
 
-// One row of the MODEL.md §3.3 table (u = 3 m/s, f = 0.52, minimum-film stiffness).
+// One row of the docs/model.md §3.3 table (u = 3 m/s, f = 0.52, minimum-film stiffness).
 struct TableRow {
   double load_n;
   double h_min_i_um, h_c_i_um, h_min_o_um, h_c_o_um;
@@ -132,7 +132,7 @@ const std::vector<TableRow>& ModelTable() {
 }
 
 TEST(BallStiffnessTest, ReproducesModelTable) {
-  // MODEL.md §3.3 table, every row and column, within 3 % (the table has 3 significant figures;
+  // docs/model.md §3.3 table, every row and column, within 3 % (the table has 3 significant figures;
   // the largest deviation measured is 0.3 %). The ratio column within 0.003 absolute.
   const BearingGeometry g = Skf6205();
   const Lubricant lub;
@@ -159,7 +159,7 @@ TEST(BallStiffnessTest, ReproducesModelTable) {
 }
 
 TEST(BallStiffnessTest, ConsistentWithItsParts) {
-  // Series laws of MODEL.md §3.3 and the per-race Hertz constants of §2.
+  // Series laws of docs/model.md §3.3 and the per-race Hertz constants of §2.
   const BearingGeometry g = Skf6205();
   const BearingContactStiffness s = ComputeContactStiffness(g);
   const double q = 500.0;
@@ -176,13 +176,13 @@ TEST(BallStiffnessTest, ConsistentWithItsParts) {
                   1e-14);
   // The Hertz-only ball stiffness is the tangent of the lumped law Q = K_b δ^1.5.
   EXPECT_REL_NEAR(b.hertz_only_n_per_m, HertzTangentStiffness(s.combined_n_per_m1_5, q), 1e-12);
-  // MODEL.md §3.4 (b): the equivalent constant K_eff = [k_ball/(1.5 Q^⅓)]^1.5 is 0.991 K_b.
+  // docs/model.md §3.4 (b): the equivalent constant K_eff = [k_ball/(1.5 Q^⅓)]^1.5 is 0.991 K_b.
   const double k_eff = std::pow(b.comprehensive_n_per_m / (1.5 * std::cbrt(q)), 1.5);
   EXPECT_NEAR(k_eff / s.combined_n_per_m1_5, 0.991, 0.001);
 }
 
 TEST(BallStiffnessTest, FilmBarelySoftensTheBall) {
-  // MODEL.md §3.3: Hertz-dominated. Over the table's range (100–2000 N) the ratio is ≥ 0.97:
+  // docs/model.md §3.3: Hertz-dominated. Over the table's range (100–2000 N) the ratio is ≥ 0.97:
   // 0.980 at 100 N, 0.998 at 2000 N, rising with load towards 1.
   const BearingGeometry g = Skf6205();
   const Lubricant lub;
@@ -201,7 +201,7 @@ TEST(BallStiffnessTest, FilmBarelySoftensTheBall) {
       EXPECT_NEAR(ratio, 0.998, 0.003);
     }
   }
-  // Not in MODEL.md, computed here: the film compliance grows like Q^−1.073 against Q^−1/3 for
+  // Beyond the reconstruction notes that docs/model.md started from, computed here: the film compliance grows like Q^−1.073 against Q^−1/3 for
   // Hertz, so lightly loaded balls see a larger film share: 0.968 at 50 N, 0.901 at 10 N. The
   // ratio drops below 0.97 near 56 N; "≥ 0.97" is a statement about the loaded zone only.
   const BallStiffness light =
@@ -212,7 +212,7 @@ TEST(BallStiffnessTest, FilmBarelySoftensTheBall) {
 }
 
 TEST(BallStiffnessTest, CentralFilmGivesLowerFilmStiffness) {
-  // MODEL.md §3.4: Q/(0.067 h_c) is ≈ 12 % below Q/(0.073 h_min) at 500 N and 3 m/s (computed:
+  // docs/model.md §3.4: Q/(0.067 h_c) is ≈ 12 % below Q/(0.073 h_min) at 500 N and 3 m/s (computed:
   // 0.879); the effect on k_ball is negligible. §3.4 also gives h_min,i + h_min,o ≈ 0.79 µm
   // (≈ 0.98 µm with h_c).
   const BearingGeometry g = Skf6205();
@@ -227,7 +227,7 @@ TEST(BallStiffnessTest, CentralFilmGivesLowerFilmStiffness) {
 }
 
 TEST(BallStiffnessTest, KinematicSpeed) {
-  // MODEL.md §3.1/§3.3: at 1772 rpm u = 1.736 m/s; the films are ≈ 31 % thinner than at 3 m/s
+  // docs/model.md §3.1/§3.3: at 1772 rpm u = 1.736 m/s; the films are ≈ 31 % thinner than at 3 m/s
   // (h_min,i = 0.248 µm at 500 N) and k_f is ≈ 45 % higher.
   const BearingGeometry g = Skf6205();
   const Lubricant lub;
@@ -259,7 +259,7 @@ TEST(BallStiffnessTest, StandingContactHasNoFilmCompliance) {
 }
 
 TEST(FilmThicknessTest, Trends) {
-  // h falls with load, grows with speed, η₀ and α_p (MODEL.md §3.1 exponents).
+  // h falls with load, grows with speed, η₀ and α_p (docs/model.md §3.1 exponents).
   const Race in = MakeRace(RaceSide::kInner);
   const Lubricant base;
   for (FilmFormula formula : {FilmFormula::kMinimum, FilmFormula::kCentral}) {
@@ -302,7 +302,7 @@ TEST(FilmThicknessTest, ExactPowerLaws) {
 }
 
 TEST(FilmThicknessTest, OuterFilmThickerThanInner) {
-  // From the table of MODEL.md §3.3: h_min,o/h_min,i = 0.434/0.360 ≈ 1.20 at every load (the
+  // From the table of docs/model.md §3.3: h_min,o/h_min,i = 0.434/0.360 ≈ 1.20 at every load (the
   // larger R_x,o outweighs the smaller U_o and k_o). MDPI (S18) quotes ≈ +13 % for its bearing.
   const Race in = MakeRace(RaceSide::kInner);
   const Race out = MakeRace(RaceSide::kOuter);
@@ -316,7 +316,7 @@ TEST(FilmThicknessTest, OuterFilmThickerThanInner) {
 }
 
 TEST(FilmThicknessTest, ExactOrFitEllipticityBarelyMatters) {
-  // MODEL.md §3.1: Hamrock–Dowson used k ≈ 1.03 α_r^0.64; the exact k changes h by < 0.5 %.
+  // docs/model.md §3.1: Hamrock–Dowson used k ≈ 1.03 α_r^0.64; the exact k changes h by < 0.5 %.
   const Lubricant lub;
   for (RaceSide side : {RaceSide::kInner, RaceSide::kOuter}) {
     const Race r = MakeRace(side);
@@ -335,7 +335,7 @@ TEST(FilmThicknessTest, NoLoadNoFilm) {
 }
 
 TEST(FilmStiffnessTest, IsTheDerivativeOfTheFilmLaw) {
-  // MODEL.md §3.2: k_f = |dQ/dh| = Q/(e h). Numerical dh/dQ of the formula by a central
+  // docs/model.md §3.2: k_f = |dQ/dh| = Q/(e h). Numerical dh/dQ of the formula by a central
   // difference (1e-4 relative step in Q; truncation error ~1e-9), inverted.
   const Lubricant lub;
   for (RaceSide side : {RaceSide::kInner, RaceSide::kOuter}) {

@@ -210,7 +210,7 @@ TEST(Simulator, RungeKuttaDualRateUniformAndDormandPrinceAgree) {
 }
 
 TEST(Simulator, RefusesAnUnstableStep) {
-  // The paper's 1e-4 s with the published 15 kHz resonator: hω ≈ 10 (MODEL.md §8).
+  // The paper's 1e-4 s with the published 15 kHz resonator: hω ≈ 10 (docs/model.md §8).
   ModelSetup s;
   ModelParameters<double> p;
   DefaultCase(&s, &p);

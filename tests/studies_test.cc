@@ -1,6 +1,6 @@
 // The paper's film and stiffness studies (app/studies.h) and the gnuplot renderer
 // (reports/gnuplot.h). Each study runs into a fresh temporary directory; the CSV is parsed back and
-// its numbers are checked against /work/shared/docs/MODEL.md §3 (6205, f = 0.52, u = 3 m/s,
+// its numbers are checked against docs/model.md §3 (6205, f = 0.52, u = 3 m/s,
 // η₀ = 0.05 Pa·s, α_p = 2.2e-8 m²/N, h_min) and against the power laws of Hamrock–Dowson and Hertz.
 #include "app/studies.h"
 
@@ -176,7 +176,7 @@ TEST_F(StudiesTest, FilmVsLoadReproducesTheHamrockDowsonNumbers) {
         "ball_stiffness_comprehensive_n_per_m", "comprehensive_over_hertz_only"}) {
     EXPECT_EQ(t.column.count(c), 1u) << c;
   }
-  // MODEL.md §3.3 table at 500 N, 3 m/s.
+  // docs/model.md §3.3 table at 500 N, 3 m/s.
   const size_t r500 = t.Find(0.05, "ball_load_n", 500);
   EXPECT_REL_NEAR(t.At(r500, "h_min_inner_um"), 0.360, 0.03);
   EXPECT_REL_NEAR(t.At(r500, "h_min_outer_um"), 0.434, 0.03);
@@ -224,13 +224,13 @@ TEST_F(StudiesTest, StiffnessVsLoadFollowsHertzNotThePaperPlateau) {
   const auto k = [&](double q) {
     return t.At(t.Find(0.05, "ball_load_n", q), "ball_stiffness_comprehensive_n_per_m");
   };
-  // MODEL.md §3.3: 3.02e7, 5.23e7, 5.57e7, 7.03e7, 8.34e7 N/m.
+  // docs/model.md §3.3: 3.02e7, 5.23e7, 5.57e7, 7.03e7, 8.34e7 N/m.
   EXPECT_REL_NEAR(k(100), 3.02e7, 0.02);
   EXPECT_REL_NEAR(k(500), 5.23e7, 0.02);
   EXPECT_REL_NEAR(k(2000), 8.34e7, 0.02);
   EXPECT_REL_NEAR(t.At(t.Find(0.05, "ball_load_n", 500), "ball_stiffness_hertz_only_n_per_m"),
                   5.27e7, 0.02);
-  // +84 % over 100→600 N and +19 % over 1200→2000 N (MODEL.md §9 #7).
+  // +84 % over 100→600 N and +19 % over 1200→2000 N (docs/model.md §9 #7).
   EXPECT_NEAR(k(600) / k(100) - 1, 0.84, 0.02);
   EXPECT_NEAR(k(2000) / k(1200) - 1, 0.19, 0.01);
   // The film is a ≤ 2 % correction at 3 m/s for the paper's oil; ≤ 3.5 % for the thicker one.
@@ -274,7 +274,7 @@ TEST_F(StudiesTest, FilmVsSpeedThickensAndSoftensTheFilm) {
 }
 
 TEST_F(StudiesTest, StiffnessVsSpeedFallsByLessThanOnePercent) {
-  options_.load_n = 500;  // MODEL.md §9 #6 numbers
+  options_.load_n = 500;  // docs/model.md §9 #6 numbers
   const Table t = Run("stiffness_vs_speed");
   const std::vector<size_t> rows = t.RowsWithViscosity(0.05);
   for (size_t i = 1; i < rows.size(); ++i) {
@@ -283,7 +283,7 @@ TEST_F(StudiesTest, StiffnessVsSpeedFallsByLessThanOnePercent) {
     EXPECT_REL_NEAR(t.At(rows[i], "ball_stiffness_hertz_only_n_per_m"),
                     t.At(rows[0], "ball_stiffness_hertz_only_n_per_m"), 1e-12);
   }
-  // k_f,i 6.4e10 → 8.4e9 N/m over 0.5→10 m/s at 500 N (MODEL.md §9 #6).
+  // k_f,i 6.4e10 → 8.4e9 N/m over 0.5→10 m/s at 500 N (docs/model.md §9 #6).
   EXPECT_REL_NEAR(t.At(rows.front(), "film_stiffness_inner_n_per_m"), 6.4e10, 0.03);
   EXPECT_REL_NEAR(t.At(rows.back(), "film_stiffness_inner_n_per_m"), 8.4e9, 0.03);
   const double drop = 1 - t.At(rows.back(), "ball_stiffness_comprehensive_n_per_m") /
@@ -297,7 +297,7 @@ TEST_F(StudiesTest, CentralFilmFormulaChangesOnlyTheFilmStiffness) {
   options_.formula = FilmFormula::kCentral;
   const Table t = Run("film_vs_load");
   const size_t r = t.Find(0.05, "ball_load_n", 500);
-  // k_f = Q/(0.067 h_c): 12 % below the h_min version (MODEL.md §3.4).
+  // k_f = Q/(0.067 h_c): 12 % below the h_min version (docs/model.md §3.4).
   EXPECT_REL_NEAR(t.At(r, "film_stiffness_inner_n_per_m"),
                   500.0 / (0.067 * t.At(r, "h_c_inner_um") * 1e-6), 1e-5);
   EXPECT_REL_NEAR(t.At(r, "h_min_inner_um"), 0.360, 0.03);

@@ -4,7 +4,7 @@
 # a 38.5 mm pitch circle); it is NOT checked against a manufacturer's catalogue, so do not use it
 # to diagnose a real 7205. tests/bearing_test.cc checks this file against the closed forms:
 # multiples of shaft speed BPFO 5.47343, BPFI 7.52657, BSF 2.36470, FTF 0.421033.
-# The 5-DOF model's contact law is radial (MODEL.md §2 curvatures are for α = 0).
+# The 5-DOF model's contact law is radial (docs/model.md §2 curvatures are for α = 0).
 name: 7205-like angular contact, 40 deg
 balls: 13
 ball_diameter_in: 0.3125

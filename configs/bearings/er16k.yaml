@@ -1,5 +1,5 @@
 # Rexnord ER-16K: the SpectraQuest machine-fault-simulator bearing of the paper's second rig
-# (geometry from the manufacturer's catalogue as recalled in MODEL.md §1 [M]; it reproduces the
+# (geometry from the manufacturer's catalogue as recalled in docs/model.md §1 [M]; it reproduces the
 # catalogue multiples BPFO 3.572, BPFI 5.428, FTF 0.397).
 name: Rexnord ER-16K
 balls: 9

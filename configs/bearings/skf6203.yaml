@@ -1,4 +1,4 @@
-# SKF 6203-2RS JEM: the CWRU fan-end bearing (CWRU Bearing Data Center; MODEL.md §1).
+# SKF 6203-2RS JEM: the CWRU fan-end bearing (CWRU Bearing Data Center; docs/model.md §1).
 # Fault multiples of shaft speed: BPFI 4.9469, BPFO 3.0530, FTF 0.3817, 2·BSF 3.9874.
 name: SKF 6203-2RS JEM
 balls: 8

@@ -1,6 +1,6 @@
 # The paper's first case on the real record: CWRU 131 (0.007 in outer race, 1773 rpm), drive end.
 # Free: the resonator (its frequency starts at the band's centre), the radial load, and the
-# contact loss factor; everything else at the model's values (MODEL.md §10).
+# contact loss factor; everything else at the model's values (docs/model.md §10).
 model: ../runs/cwru_131_outer_007.yaml
 records:
   - path: ${BEARINGCAL_DATA_DIR}/131.mat

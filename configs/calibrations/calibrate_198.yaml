@@ -1,6 +1,6 @@
 # The paper's second case on the real record: CWRU 198 (0.014 in outer race, 1772 rpm), drive end.
 # Free: the resonator (its frequency starts at the band's centre), the radial load, and the
-# contact loss factor; everything else at the model's values (MODEL.md §10).
+# contact loss factor; everything else at the model's values (docs/model.md §10).
 model: ../runs/cwru_198_outer_014.yaml
 records:
   - path: ${BEARINGCAL_DATA_DIR}/198.mat

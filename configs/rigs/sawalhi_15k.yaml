@@ -1,4 +1,4 @@
-# Sawalhi-type 5-DOF rig with the published 15 kHz, 5 % unit resonator (MODEL.md §6:
+# Sawalhi-type 5-DOF rig with the published 15 kHz, 5 % unit resonator (docs/model.md §6:
 # k_r = 8.8826e9 N/m, c_r = 9424.8 N s/m with m_r = 1 kg). Needs 48 kHz output to be seen.
 name: Sawalhi-type rig, resonator at 15 kHz
 shaft:

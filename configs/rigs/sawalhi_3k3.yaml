@@ -1,6 +1,6 @@
-# Sawalhi-type 5-DOF rig (MODEL.md §6: the structural values of the public Modelica bench S2,
+# Sawalhi-type 5-DOF rig (docs/model.md §6: the structural values of the public Modelica bench S2,
 # also in S4), with the unit resonator re-tuned from 15 kHz to 3.3 kHz so that it lies inside the
-# 6 kHz Nyquist band of the 12 kHz CWRU records (MODEL.md §8, §10).
+# 6 kHz Nyquist band of the 12 kHz CWRU records (docs/model.md §8, §10).
 name: Sawalhi-type rig, resonator at 3.3 kHz
 shaft:
   mass_kg: 3.2638

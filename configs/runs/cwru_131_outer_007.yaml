@@ -1,6 +1,6 @@
 # The paper's first case: CWRU record 131, SKF 6205 drive end, 0.007 in outer-race fault at
 # 6 o'clock, 1772 rpm (1 hp), with the paper's 500 N radial load carried by the bearing and its
-# lubricant (LGMT3 base oil). Starting values of MODEL.md §10. This is the README's default run.
+# lubricant (LGMT3 base oil). Starting values of docs/model.md §10. This is the README's default run.
 bearing: ../bearings/skf6205.yaml
 rig: ../rigs/sawalhi_3k3.yaml
 operating:
