@@ -217,4 +217,62 @@ json CalibrationReportJson(const CalibrationConfig& config,
   return report;
 }
 
+json CalibrationJobJson(const CalibrationJob& job) {
+  const CalibrationConfig& c = job.config;
+  json report = CalibrationReportJson(c, job.records, job.result);
+  if (!job.record_override.path.empty()) {
+    report["record_override"] = {{"path", job.record_override.path},
+                                 {"channel", job.record_override.channel}};
+  }
+  if (!job.jitter_profile.empty()) {
+    json profile = json::array();
+    for (const SlipJitterPoint& p : job.jitter_profile) {
+      profile.push_back({{"slip_jitter_rad", p.slip_jitter_rad}, {"cost_final", p.cost_final},
+                         {"converged", p.converged},
+                         {"gap_rms_calibrated_db", p.gap_rms_calibrated_db}});
+    }
+    report["slip_jitter_profile"] = profile;
+    report["slip_jitter_rad"] = job.records.front().setup.slip_jitter_rad;
+  }
+  if (!job.validation_fits.empty()) {
+    json v = json::array(), gaps = json::array();
+    for (size_t i = 0; i < job.validation_fits.size(); ++i) {
+      const RecordFit& f = job.validation_fits[i];
+      const CalibrationRecord& r = job.validation[i];
+      for (size_t k = 0; k < f.measured_db.size(); ++k) {
+        const double nom = k < f.nominal_db.size() ? f.nominal_db[k] : NAN;
+        const double cal = k < f.calibrated_db.size() ? f.calibrated_db[k] : NAN;
+        gaps.push_back({{"record", f.name}, {"harmonic", k + 1}, {"measured_db", f.measured_db[k]},
+                        {"sigma_db", f.sigma_db[k]}, {"nominal_db", nom}, {"predicted_db", cal}});
+      }
+      v.push_back({{"name", f.name}, {"band_hz", {r.features.band.lo_hz, r.features.band.hi_hz}},
+                   {"gap_rms_nominal_db", f.gap_rms_nominal_db},
+                   {"gap_rms_predicted_db", f.gap_rms_calibrated_db}});
+    }
+    report["validation"] = {{"records", v}, {"amplitude_gap", gaps},
+                            {"gap_rms_db", {{"nominal", job.validation_gap_rms_nominal_db},
+                                            {"predicted", job.validation_gap_rms_predicted_db}}}};
+  }
+  return report;
+}
+
+json TwinJobJson(const TwinJob& job) {
+  const CalibrationConfig& c = job.config;
+  json report = CalibrationReportJson(c, job.records, job.result);
+  json twin = json::array();
+  for (const TwinParameter& p : job.parameters) {
+    twin.push_back({{"name", p.name}, {"true", p.truth}, {"start", p.start},
+                    {"recovered", p.recovered}, {"std_error", p.std_error},
+                    {"relative_error", p.relative_error}, {"truth_in_ci95", p.truth_in_ci95},
+                    {"identified", p.identified}});
+  }
+  report["twin"] = {{"duration_s", c.twin.duration_s},
+                    {"noise_rms_fraction", c.twin.noise_rms_fraction},
+                    {"slip_jitter_rad", c.twin.slip_jitter_rad},
+                    {"seed", c.twin.seed},
+                    {"start_offset", c.twin.start_offset},
+                    {"parameters", twin}};
+  return report;
+}
+
 }  // namespace bearingcal

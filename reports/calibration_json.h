@@ -1,7 +1,7 @@
 // report.json of a calibration or a twin, from its typed results (docs/report.schema.json): the
-// parameters with their uncertainty, the fit, the amplitude gap, the starts and the records.
-// app/calibrate_command.cc adds the run's own fields (the slip-jitter profile, validation
-// records, the twin's truth) before writing it.
+// parameters with their uncertainty, the fit, the amplitude gap, the starts and the records; for
+// a calibration job also the record override, the slip-jitter profile and the validation records,
+// for a twin its truth and what was recovered. The one place the schema is made.
 #ifndef BEARINGCAL_REPORTS_CALIBRATION_JSON_H_
 #define BEARINGCAL_REPORTS_CALIBRATION_JSON_H_
 
@@ -10,6 +10,7 @@
 #include "calibrate/calibration.h"
 #include "nlohmann/json.hpp"
 #include "workflows/calibration_config.h"
+#include "workflows/calibration_job.h"
 
 namespace bearingcal {
 
@@ -17,6 +18,13 @@ namespace bearingcal {
 nlohmann::json CalibrationReportJson(const CalibrationConfig& config,
                                      const std::vector<CalibrationRecord>& records,
                                      const CalibrationResult& result);
+
+
+// The whole report.json of `bearingcal calibrate`.
+nlohmann::json CalibrationJobJson(const CalibrationJob& job);
+
+// The whole report.json of `bearingcal twin`.
+nlohmann::json TwinJobJson(const TwinJob& job);
 
 }  // namespace bearingcal
 

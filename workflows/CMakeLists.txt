@@ -4,6 +4,7 @@
 add_library(bearingcal_workflows
   run_config.cc
   calibration_config.cc
+  calibration_job.cc
   diagnosis.cc
   batch_manifest.cc
 )

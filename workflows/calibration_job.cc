@@ -1,0 +1,214 @@
+#include "workflows/calibration_job.h"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <utility>
+
+#include "data/recording.h"
+#include "model/simulator.h"
+
+namespace bearingcal {
+namespace {
+
+bool Failed(JobFailure::Kind kind, std::string message, JobFailure* failure) {
+  failure->kind = kind;
+  failure->message = std::move(message);
+  return false;
+}
+
+}  // namespace
+
+bool PrepareCalibrationJob(const CalibrationConfig& config, const RecordOverride& override_record,
+                           CalibrationJob* job, JobFailure* failure) {
+  *job = CalibrationJob();
+  job->config = config;
+  job->record_override = override_record;
+  CalibrationConfig& c = job->config;
+  if (!override_record.path.empty()) {
+    RecordSpec spec = c.records.empty() ? RecordSpec{} : c.records.front();
+    spec.path = override_record.path;
+    if (!override_record.channel.empty()) spec.channel = override_record.channel;
+    c.records = {spec};
+    job->record_override.channel = spec.channel;
+  }
+  if (c.records.empty()) {
+    return Failed(JobFailure::Kind::kBadInput,
+                  c.path + ": calibrate needs 'records' (a list of {path})", failure);
+  }
+  std::string error;
+  if (!PrepareRecords(c, c.records, &job->records, &error) ||
+      !PrepareRecords(c, c.validation_records, &job->validation, &error)) {
+    return Failed(JobFailure::Kind::kBadInput, error, failure);
+  }
+  const BandSelection& band = job->records.front().features.band;
+  if (!MakeFreeParameters(c, 0.5 * (band.lo_hz + band.hi_hz), &job->free, &error)) {
+    return Failed(JobFailure::Kind::kBadInput, error, failure);
+  }
+  return true;
+}
+
+bool RunCalibrationJob(CalibrationJob* job, const JitterProgress& progress, JobFailure* failure) {
+  const CalibrationConfig& c = job->config;
+  std::string error;
+  job->jitter_profile.clear();
+  if (c.slip_jitter_grid.empty()) {
+    if (!Calibrate(job->records, job->free, c.features, c.solve, &job->result, &error)) {
+      return Failed(JobFailure::Kind::kModelFailure, error, failure);
+    }
+  } else {
+    // Slip jitter is random, not differentiable: it is profiled on a grid, a full fit at each
+    // value, and the best fit (lowest final cost) kept.
+    bool have = false;
+    double best_jitter = 0;
+    for (double jitter : c.slip_jitter_grid) {
+      std::vector<CalibrationRecord> at = job->records;
+      for (CalibrationRecord& r : at) r.setup.slip_jitter_rad = jitter;
+      CalibrationResult r;
+      if (!Calibrate(at, job->free, c.features, c.solve, &r, &error)) {
+        return Failed(JobFailure::Kind::kModelFailure, error, failure);
+      }
+      double gap = 0;
+      for (const RecordFit& f : r.records) gap += f.gap_rms_calibrated_db * f.gap_rms_calibrated_db;
+      gap = std::sqrt(gap / r.records.size());
+      const SlipJitterPoint point{jitter, r.cost_final, r.converged, gap};
+      job->jitter_profile.push_back(point);
+      if (progress) progress(point);
+      if (!have || r.cost_final < job->result.cost_final) {
+        job->result = std::move(r);
+        best_jitter = jitter;
+        have = true;
+      }
+    }
+    for (CalibrationRecord& r : job->records) r.setup.slip_jitter_rad = best_jitter;
+    for (CalibrationRecord& r : job->validation) r.setup.slip_jitter_rad = best_jitter;
+  }
+  // The validation records, predicted with the fitted parameters.
+  job->validation_fits.clear();
+  if (!job->validation.empty()) {
+    std::vector<double> fitted;
+    for (const ParameterEstimate& e : job->result.parameters) fitted.push_back(e.value);
+    double sn = 0, sc = 0;
+    int count = 0;
+    for (const CalibrationRecord& r : job->validation) {
+      const RecordFit f = EvaluateFit(r, job->free, c.features, fitted);
+      for (size_t k = 0; k < f.measured_db.size(); ++k) {
+        const double nom = k < f.nominal_db.size() ? f.nominal_db[k] : NAN;
+        const double cal = k < f.calibrated_db.size() ? f.calibrated_db[k] : NAN;
+        sn += (f.measured_db[k] - nom) * (f.measured_db[k] - nom);
+        sc += (f.measured_db[k] - cal) * (f.measured_db[k] - cal);
+        ++count;
+      }
+      job->validation_fits.push_back(f);
+    }
+    job->validation_gap_rms_nominal_db = std::sqrt(sn / count);
+    job->validation_gap_rms_predicted_db = std::sqrt(sc / count);
+  }
+  return true;
+}
+
+bool PrepareTwinJob(const CalibrationConfig& config, const std::string& source, TwinJob* job,
+                    JobFailure* failure) {
+  *job = TwinJob();
+  job->config = config;
+  const CalibrationConfig& c = job->config;
+  const auto bad = [&](const std::string& message) {
+    return Failed(JobFailure::Kind::kBadInput, message, failure);
+  };
+  if (!c.twin.present) return bad(source + ": twin needs a 'twin' section with 'truth'");
+  for (const ParameterSpec& p : c.parameters) {
+    if (c.twin.truth.count(p.name) == 0) {
+      return bad(source + ": twin.truth has no value for the free parameter '" + p.name + "'");
+    }
+  }
+  std::string error;
+  // Truth as a free-parameter set (initial = truth).
+  std::vector<FreeParameter> truth_set;
+  for (const ParameterSpec& p : c.parameters) {
+    FreeParameter fp;
+    if (!MakeFreeParameter(p.name, c.twin.truth.at(p.name), p.lower, p.upper,
+                           p.where + " (twin.truth)", &fp, &error)) {
+      return bad(error);
+    }
+    truth_set.push_back(fp);
+  }
+  if (!CheckParameterSet(truth_set, &error)) return bad(error);
+  // The "measured" record: the model at the truth, with slip jitter and white noise.
+  for (const FreeParameter& p : truth_set) job->truth.push_back(p.initial);
+  ModelParameters<double> truth_params;
+  double gain = 1.0;
+  ApplyParameters(truth_set, job->truth.data(), c.model.params,
+                  c.model.params.contact_stiffness_n_per_m1_5, &truth_params, &gain);
+  ModelSetup setup = c.model.setup;
+  setup.slip_jitter_rad = c.twin.slip_jitter_rad;
+  setup.seed = c.twin.seed;
+  SimulationOptions sim = c.model.simulation;
+  sim.duration_s = c.twin.duration_s;
+  SimulationResult<double> measured;
+  if (!Simulate(setup, truth_params, sim, &measured, &error)) {
+    return Failed(JobFailure::Kind::kModelFailure, "twin: the model at the truth fails: " + error,
+                  failure);
+  }
+  double rms = 0;
+  for (double& a : measured.acceleration) {
+    a *= gain;
+    rms += a * a;
+  }
+  rms = std::sqrt(rms / measured.acceleration.size());
+  std::mt19937 rng(c.twin.seed);
+  std::normal_distribution<double> noise(0.0, c.twin.noise_rms_fraction * rms);
+  Recording rec;
+  rec.record = "twin";
+  rec.source = source;
+  rec.channel = "DE";
+  rec.unit = SignalUnit::kMetersPerSecondSquared;
+  rec.fs_hz = measured.output_fs_hz;
+  rec.rpm = setup.shaft_rpm;
+  rec.samples = measured.acceleration;
+  for (double& a : rec.samples) a += noise(rng);
+  job->fs_hz = rec.fs_hz;
+  CalibrationRecord record;
+  if (!PrepareRecord(rec, c.model.setup, c.model.params, c.model.simulation, c.features, &record,
+                     &error)) {
+    return bad("twin: " + error);
+  }
+  job->records = {record};
+  // Perturbed start: truth·(1 ± offset), alternating signs, inside the bounds.
+  for (size_t i = 0; i < truth_set.size(); ++i) {
+    const double sign = i % 2 == 0 ? 1.0 : -1.0;
+    double start = truth_set[i].initial * (1.0 + sign * c.twin.start_offset);
+    start = std::clamp(start, truth_set[i].lower, truth_set[i].upper);
+    FreeParameter fp;
+    if (!MakeFreeParameter(truth_set[i].name, start, truth_set[i].lower, truth_set[i].upper,
+                           c.parameters[i].where, &fp, &error)) {
+      return bad(error);
+    }
+    job->free.push_back(fp);
+  }
+  return true;
+}
+
+bool RunTwinJob(TwinJob* job, JobFailure* failure) {
+  const CalibrationConfig& c = job->config;
+  std::string error;
+  if (!Calibrate(job->records, job->free, c.features, c.solve, &job->result, &error)) {
+    return Failed(JobFailure::Kind::kModelFailure, error, failure);
+  }
+  job->parameters.clear();
+  for (size_t i = 0; i < job->result.parameters.size(); ++i) {
+    const ParameterEstimate& e = job->result.parameters[i];
+    TwinParameter p;
+    p.name = e.spec.name;
+    p.truth = job->truth[i];
+    p.start = e.spec.initial;
+    p.recovered = e.value;
+    p.std_error = e.std_error;
+    p.relative_error = (e.value - p.truth) / p.truth;
+    p.truth_in_ci95 = e.ci95_low <= p.truth && p.truth <= e.ci95_high;
+    p.identified = std::isfinite(e.std_error) && e.std_error < 0.25 * std::fabs(e.value);
+    job->parameters.push_back(p);
+  }
+  return true;
+}
+
+}  // namespace bearingcal

@@ -1,0 +1,107 @@
+// The calibration job and the twin experiment: what `bearingcal calibrate` and `bearingcal twin`
+// do between loading the config and writing the report, as library calls with typed results
+// (reports/calibration_json.h turns them into report.json; app/calibrate_command.cc prints and
+// maps failures to exit codes).
+//
+// Each runs in two steps, so that a program can make its output folder between them (after every
+// check of the input, before the long fit):
+//   PrepareCalibrationJob: the records (read, band, measured features), the validation records,
+//     the free parameters (resonator_frequency_hz defaulting to the band centre);
+//   RunCalibrationJob: the fit (calibrate/calibration.h), or one fit per slip-jitter value of
+//     calibration.slip_jitter_grid with the lowest final cost kept (slip jitter is random, not
+//     differentiable), then the validation records predicted with the fitted parameters.
+//   PrepareTwinJob: the truth as a parameter set, the "measured" record simulated at the truth with
+//     the twin's slip jitter and white noise, and the perturbed start truth·(1 ± start_offset)
+//     with alternating signs, inside the bounds;
+//   RunTwinJob: the fit, and per parameter the recovered value against the truth.
+//
+// Example:
+//   CalibrationConfig config;
+//   LoadCalibrationConfig("configs/calibrations/calibrate_131.yaml", &config, &error);
+//   CalibrationJob job;
+//   JobFailure failure;
+//   if (!PrepareCalibrationJob(config, {}, &job, &failure) ||
+//       !RunCalibrationJob(&job, nullptr, &failure)) { ... failure.message ... }
+//   // job.result.parameters, job.validation_fits, ...
+#ifndef BEARINGCAL_WORKFLOWS_CALIBRATION_JOB_H_
+#define BEARINGCAL_WORKFLOWS_CALIBRATION_JOB_H_
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "calibrate/calibration.h"
+#include "workflows/calibration_config.h"
+
+namespace bearingcal {
+
+// Why a job could not be run: the input (config, records, parameters) or the model (it cannot be
+// simulated as configured, or the solver could not start).
+struct JobFailure {
+  enum class Kind { kBadInput, kModelFailure };
+  Kind kind = Kind::kBadInput;
+  std::string message;
+};
+
+// Fit this recording instead of the config's records. channel: the config's first record's
+// unless given; its radial load is kept.
+struct RecordOverride {
+  std::string path;
+  std::string channel;
+};
+
+// One point of the slip-jitter profile: a full fit at that jitter.
+struct SlipJitterPoint {
+  double slip_jitter_rad = 0.0;
+  double cost_final = 0.0;
+  bool converged = false;
+  double gap_rms_calibrated_db = 0.0;  // RMS over the fitted records' calibrated gaps
+};
+
+struct CalibrationJob {
+  CalibrationConfig config;                   // as run (records replaced by an override)
+  RecordOverride record_override;             // path empty: none
+  std::vector<CalibrationRecord> records;     // fitted; slip jitter set to the value kept
+  std::vector<CalibrationRecord> validation;  // predicted, not fitted
+  std::vector<FreeParameter> free;
+  CalibrationResult result;
+  std::vector<SlipJitterPoint> jitter_profile;  // empty unless config.slip_jitter_grid
+  std::vector<RecordFit> validation_fits;       // one per validation record
+  double validation_gap_rms_nominal_db = 0.0;   // over every validation line
+  double validation_gap_rms_predicted_db = 0.0;
+};
+
+// Called after each point of the slip-jitter profile (may be empty).
+using JitterProgress = std::function<void(const SlipJitterPoint&)>;
+
+bool PrepareCalibrationJob(const CalibrationConfig& config, const RecordOverride& override_record,
+                           CalibrationJob* job, JobFailure* failure);
+bool RunCalibrationJob(CalibrationJob* job, const JitterProgress& progress, JobFailure* failure);
+
+// One free parameter of a twin: the truth, where the fit started and what it recovered.
+struct TwinParameter {
+  std::string name;
+  double truth = 0.0, start = 0.0, recovered = 0.0, std_error = 0.0;
+  double relative_error = 0.0;  // (recovered − truth) / truth
+  bool truth_in_ci95 = false;
+  bool identified = false;  // a finite standard error under 25 % of the value
+};
+
+struct TwinJob {
+  CalibrationConfig config;
+  std::vector<double> truth;                // per free parameter, in config order
+  std::vector<CalibrationRecord> records;   // the one simulated "measured" record
+  std::vector<FreeParameter> free;          // starting at the perturbed start
+  double fs_hz = 0.0;                       // of the simulated record
+  CalibrationResult result;
+  std::vector<TwinParameter> parameters;    // after RunTwinJob
+};
+
+// `source` names the twin's record in reports (the config path as the user gave it).
+bool PrepareTwinJob(const CalibrationConfig& config, const std::string& source, TwinJob* job,
+                 JobFailure* failure);
+bool RunTwinJob(TwinJob* job, JobFailure* failure);
+
+}  // namespace bearingcal
+
+#endif  // BEARINGCAL_WORKFLOWS_CALIBRATION_JOB_H_
