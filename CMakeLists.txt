@@ -39,6 +39,7 @@ add_subdirectory(signal)
 add_subdirectory(calibrate)
 add_subdirectory(workflows)
 add_subdirectory(reports)
+add_subdirectory(studies)
 add_subdirectory(app)
 
 if(BEARINGCAL_BUILD_TESTS)

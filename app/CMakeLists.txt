@@ -3,14 +3,12 @@
 add_library(bearingcal_app_lib
   calibrate_command.cc
   commands.cc
-  studies.cc
-  vibration_studies.cc
   batch.cc
 )
 add_library(bearingcal::app_lib ALIAS bearingcal_app_lib)
 target_include_directories(bearingcal_app_lib PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(bearingcal_app_lib PUBLIC bearingcal::model bearingcal::data bearingcal::signal bearingcal::calibrate
-                      bearingcal::workflows bearingcal::reports
+                      bearingcal::workflows bearingcal::reports bearingcal::studies
                       nlohmann_json::nlohmann_json)
 target_compile_definitions(bearingcal_app_lib PRIVATE
   BEARINGCAL_VERSION="${PROJECT_VERSION}"

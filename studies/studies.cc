@@ -1,4 +1,4 @@
-#include "app/studies.h"
+#include "studies/studies.h"
 
 #include <stdlib.h>
 #include <sys/stat.h>

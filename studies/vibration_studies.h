@@ -83,13 +83,13 @@
 //   } else {
 //     std::cout << result.output.summary_markdown;  // also out/studies/bpfo_vs_speed.md
 //   }
-#ifndef BEARINGCAL_APP_VIBRATION_STUDIES_H_
-#define BEARINGCAL_APP_VIBRATION_STUDIES_H_
+#ifndef BEARINGCAL_STUDIES_VIBRATION_STUDIES_H_
+#define BEARINGCAL_STUDIES_VIBRATION_STUDIES_H_
 
 #include <string>
 #include <vector>
 
-#include "app/studies.h"
+#include "studies/studies.h"
 
 namespace bearingcal {
 
@@ -170,4 +170,4 @@ bool RunVibrationStudy(const std::string& name, const VibrationStudyOptions& opt
 
 }  // namespace bearingcal
 
-#endif  // BEARINGCAL_APP_VIBRATION_STUDIES_H_
+#endif  // BEARINGCAL_STUDIES_VIBRATION_STUDIES_H_

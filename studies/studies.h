@@ -63,8 +63,8 @@
 //   } else {
 //     std::cout << out.summary_markdown;   // also in out/studies/stiffness_vs_load.md
 //   }
-#ifndef BEARINGCAL_APP_STUDIES_H_
-#define BEARINGCAL_APP_STUDIES_H_
+#ifndef BEARINGCAL_STUDIES_STUDIES_H_
+#define BEARINGCAL_STUDIES_STUDIES_H_
 
 #include <string>
 #include <vector>
@@ -163,4 +163,4 @@ double StudyNiceStep(double step);
 
 }  // namespace bearingcal
 
-#endif  // BEARINGCAL_APP_STUDIES_H_
+#endif  // BEARINGCAL_STUDIES_STUDIES_H_

@@ -1,4 +1,4 @@
-#include "app/vibration_studies.h"
+#include "studies/vibration_studies.h"
 
 #include <algorithm>
 #include <atomic>
@@ -12,6 +12,7 @@
 #include <thread>
 #include <vector>
 
+#include "calibrate/parallel.h"
 #include "workflows/run_config.h"
 #include "model/bearing.h"
 #include "model/simulator.h"
@@ -935,30 +936,21 @@ bool RunVibrationStudy(const std::string& name, const VibrationStudyOptions& opt
   const size_t n = grid.conditions.size();
   std::vector<std::string> errors(n);
   std::vector<double> resolution(n, 0.0);
-  std::atomic<size_t> next{0};
-  auto work = [&]() {
-    for (size_t i = next++; i < n; i = next++) {
-      // An exception must not leave a worker thread (std::terminate: an abort and a core
-      // dump); it becomes this condition's error.
-      try {
-        if (!RunCondition(base, options, a, &grid.conditions[i], &resolution[i], &errors[i]) &&
-            errors[i].empty()) {
-          errors[i] = "failed";
-        }
-      } catch (const std::exception& e) {
-        errors[i] = std::string("internal error: ") + e.what();
-      } catch (...) {
-        errors[i] = "internal error: an exception of unknown type";
-      }
-    }
-  };
   const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
-  const size_t workers =
-      std::min<size_t>(n, options.threads > 0 ? static_cast<size_t>(options.threads) : cores);
-  std::vector<std::thread> pool;
-  for (size_t w = 1; w < workers; ++w) pool.emplace_back(work);
-  work();
-  for (std::thread& t : pool) t.join();
+  const int workers = options.threads > 0 ? options.threads : static_cast<int>(cores);
+  ParallelFor(n, workers, [&](size_t i) {
+    // An exception becomes this condition's error (the study reports which condition failed).
+    try {
+      if (!RunCondition(base, options, a, &grid.conditions[i], &resolution[i], &errors[i]) &&
+          errors[i].empty()) {
+        errors[i] = "failed";
+      }
+    } catch (const std::exception& e) {
+      errors[i] = std::string("internal error: ") + e.what();
+    } catch (...) {
+      errors[i] = "internal error: an exception of unknown type";
+    }
+  });
   for (size_t i = 0; i < n; ++i) {
     if (!errors[i].empty()) {
       return Fail(StudyFailure::kModelFailure,
