@@ -20,7 +20,7 @@
 //    exit a step), and is small for the same reason. So the change is negative, grows faster than
 //    linearly (×2 to ×4 when μ doubles: between a linear and a quadratic law), and stays below
 //    0.1 dB at μ = 0.05.
-#include "app/vibration_studies.h"
+#include "studies/vibration_studies.h"
 
 #include <unistd.h>
 
