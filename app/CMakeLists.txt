@@ -3,6 +3,10 @@
 add_library(bearingcal_app_lib
   calibrate_command.cc
   commands.cc
+  frequencies_command.cc
+  simulate_command.cc
+  diagnose_command.cc
+  study_command.cc
   batch.cc
 )
 add_library(bearingcal::app_lib ALIAS bearingcal_app_lib)

@@ -16,6 +16,9 @@
 #include <string>
 #include <utility>
 
+#include "model/bearing.h"
+#include "nlohmann/json.hpp"
+
 namespace bearingcal {
 
 enum ExitCode {
@@ -28,6 +31,13 @@ enum ExitCode {
 
 // Writes "bearingcal: <message>" and a newline to err; returns code (return Fail(err, 2, "...")).
 int Fail(std::ostream& err, int code, const std::string& message);
+
+// Whether an output file can be written at `path`: not a directory, FIFO or device, and its
+// folder exists and is writable (found before minutes of work, not after). The subcommands' files.
+bool ParentWritable(const std::string& path, std::string* error);
+
+// {"bpfo_hz", "bpfi_hz", "bsf_hz", "ftf_hz"} of `frequencies` and `simulate --json`.
+nlohmann::json FrequenciesJson(const FaultFrequencies& f);
 
 struct FrequenciesArgs {
   std::string bearing;  // bearing YAML

@@ -1,0 +1,172 @@
+// `bearingcal simulate`: a run config simulated, the signal written as CSV or .mat.
+#include "app/commands.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <iomanip>
+#include <sstream>
+#include <vector>
+
+#include "data/csv_io.h"
+#include "data/file_util.h"
+#include "data/mat_io.h"
+#include "data/recording.h"
+#include "model/bearing.h"
+#include "model/simulator.h"
+#include "nlohmann/json.hpp"
+#include "reports/diagnosis_report.h"
+#include "reports/gnuplot.h"
+#include "signal/band_selection.h"
+#include "signal/spectrum.h"
+#include "studies/studies.h"
+#include "studies/vibration_studies.h"
+#include "workflows/diagnosis.h"
+#include "workflows/run_config.h"
+
+#ifndef BEARINGCAL_VERSION
+#define BEARINGCAL_VERSION "dev"
+#endif
+
+namespace bearingcal {
+
+using nlohmann::json;
+
+int RunSimulate(const SimulateArgs& args, std::ostream& out, std::ostream& err) {
+  if (args.config.empty()) {
+    return Fail(err, kExitBadInput,
+                "simulate: --config=FILE is required (e.g. "
+                "--config=configs/runs/cwru_131_outer_007.yaml)");
+  }
+  if (args.out.empty()) {
+    return Fail(err, kExitBadInput, "simulate: --out=FILE.csv or --out=FILE.mat is required");
+  }
+  std::string error;
+  // The outputs first: a hostile --out (a FIFO, /dev/zero, an over-long name) is refused as an
+  // output (exit 4) whatever its extension.
+  for (const std::string* path : {&args.out, &args.json}) {
+    if (!path->empty() && !OutputFileProblem(*path).empty() && !ParentWritable(*path, &error)) {
+      return Fail(err, kExitWriteFailure, error);
+    }
+  }
+  const std::string ext = FileExtension(args.out);
+  if (ext != "csv" && ext != "mat") {
+    return Fail(err, kExitBadInput,
+                "simulate: --out must end in .csv or .mat (got '" + args.out + "')");
+  }
+  if (ext == "mat" && !IsValidMatlabName(CwruVariablePrefix(args.mat_name) + "_DE_time")) {
+    return Fail(
+        err, kExitBadInput,
+        "simulate: --mat_name='" + args.mat_name + "' does not make a MATLAB variable name");
+  }
+  if (!ParentWritable(args.out, &error) ||
+      (!args.json.empty() && !ParentWritable(args.json, &error))) {
+    return Fail(err, kExitWriteFailure, error);
+  }
+  RunConfig run;
+  if (!LoadRunConfig(args.config, &run, &error)) return Fail(err, kExitBadInput, error);
+  if (args.duration_s != 0.0) {
+    if (!(args.duration_s > 0.0 && args.duration_s <= 3600.0)) {
+      return Fail(err, kExitBadInput, "simulate: --duration_s must lie in (0, 3600] s");
+    }
+    run.simulation.duration_s = args.duration_s;
+  }
+  const auto start = std::chrono::steady_clock::now();
+  SimulationResult<double> result;
+  if (!Simulate(run.setup, run.params, run.simulation, &result, &error)) {
+    return Fail(err, kExitModelFailure, args.config + ": " + error);
+  }
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (!result.step.warning.empty()) err << "bearingcal: warning: " << result.step.warning << "\n";
+
+  const size_t n = result.acceleration.size();
+  const double scale = run.output_in_g ? 1.0 / kStandardGravity : 1.0;
+  std::vector<double> signal(n), time(n);
+  double sum_sq = 0.0, peak = 0.0;
+  for (size_t i = 0; i < n; ++i) {
+    signal[i] = result.acceleration[i] * scale;
+    time[i] = static_cast<double>(i) / result.output_fs_hz;
+    sum_sq += signal[i] * signal[i];
+    peak = std::max(peak, std::fabs(signal[i]));
+  }
+  const double rms = std::sqrt(sum_sq / n);
+  if (ext == "csv") {
+    CsvTable table;
+    table.header = {"time_s", run.output_in_g ? "accel_g" : "accel_m_s2"};
+    table.columns = {time, signal};
+    if (!WriteCsv(args.out, table, &error)) return Fail(err, kExitWriteFailure, error);
+  } else {
+    // The CWRU layout stores g.
+    std::vector<double> in_g(n);
+    for (size_t i = 0; i < n; ++i) in_g[i] = result.acceleration[i] / kStandardGravity;
+    if (!WriteCwruStyleMat(args.out, args.mat_name, in_g, {}, run.setup.shaft_rpm,
+                           result.output_fs_hz, &error)) {
+      return Fail(err, kExitWriteFailure, error);
+    }
+  }
+  const FaultFrequencies f = ComputeFaultFrequencies(run.setup.geometry, run.setup.shaft_rpm);
+  const PreparedModel<double>& pm = result.prepared;
+  if (!args.json.empty()) {
+    json j = FrequenciesJson(f);
+    j["tool_version"] = BEARINGCAL_VERSION;
+    j["config"] = args.config;
+    j["bearing"] = run.setup.geometry.name;
+    j["rig"] = run.rig_name;
+    j["rpm"] = run.setup.shaft_rpm;
+    j["output"] = args.out;
+    j["output_unit"] = ext == "mat" ? "g" : (run.output_in_g ? "g" : "m/s^2");
+    j["sensor"] =
+        run.setup.sensor == SensorOutput::kResonatorAcceleration ? "resonator" : "pedestal";
+    j["bearing_load_n"] = pm.bearing_load_n;
+    j["shaft_force_n"] = pm.shaft_force_n;
+    j["load_mode"] = run.setup.load_mode == LoadMode::kBearingLoad ? "bearing_load" : "shaft_force";
+    j["max_ball_load_n"] = pm.max_ball_load_n;
+    j["loaded_balls_static"] = pm.loaded_balls;
+    j["contact_stiffness_n_per_m1_5"] = run.params.contact_stiffness_n_per_m1_5;
+    j["effective_contact_constant_n_per_m1_5"] = pm.derived.contact_constant;
+    j["film_thickness_m"] = pm.derived.film_thickness_m;
+    j["contact_damping_n_s_per_m"] = pm.derived.contact_damping_n_s_per_m;
+    j["defect_depth_m"] = run.params.defect_depth_m;
+    j["step_s"] = result.step.step_s;
+    j["coarse_step_s"] = result.step.coarse_step_s;
+    j["fine_period_fraction"] = result.step.fine_period_fraction;
+    j["step_limited_by"] = result.step.limited_by;
+    j["fastest_mode_hz"] = result.step.fastest_mode_hz;
+    j["max_stable_step_s"] = result.step.max_stable_step_s;
+    j["defect_transit_s"] = result.step.transit_s;
+    j["output_fs_hz"] = result.output_fs_hz;
+    j["samples"] = n;
+    j["duration_s"] = static_cast<double>(n) / result.output_fs_hz;
+    j["rms"] = rms;
+    j["peak"] = peak;
+    j["integration_steps"] = result.integration_steps;
+    j["wall_s"] = wall_s;
+    if (!result.step.warning.empty()) j["warning"] = result.step.warning;
+    if (!WriteFileAtomic(args.json, j.dump(2) + "\n", &error)) {
+      std::remove(args.out.c_str());  // nothing half-done: the signal goes too
+      return Fail(err, kExitWriteFailure, error);
+    }
+  }
+  out << "simulated " << std::fixed << std::setprecision(3)
+      << static_cast<double>(n) / result.output_fs_hz << " s of " << run.setup.geometry.name
+      << " at " << std::setprecision(0) << run.setup.shaft_rpm << " rpm in " << std::setprecision(3)
+      << wall_s << " s\n"
+      << "  bearing load " << std::setprecision(1) << pm.bearing_load_n << " N (shaft force "
+      << pm.shaft_force_n << " N), BPFO " << std::setprecision(2) << f.bpfo_hz << " Hz\n"
+      << "  step " << std::scientific << std::setprecision(3) << result.step.step_s << " s (coarse "
+      << result.step.coarse_step_s << " s), output " << std::fixed << std::setprecision(0)
+      << result.output_fs_hz << " Hz, " << n << " samples, RMS " << std::setprecision(4) << rms
+      << (run.output_in_g ? " g" : " m/s^2") << "\n"
+      << "  wrote " << args.out << (args.json.empty() ? "" : " and " + args.json) << "\n";
+  return kExitOk;
+}
+
+}  // namespace bearingcal
