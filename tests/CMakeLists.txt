@@ -65,7 +65,7 @@ bearingcal_add_test(absolute_level_test bearingcal::model)
 
 # The calibration features against closed forms, and one converged fit of a real record (issue 16).
 bearingcal_add_test(features_test bearingcal::calibrate)
-bearingcal_add_test(calibrate_real_test bearingcal::app_lib)
+bearingcal_add_test(calibrate_real_test bearingcal::workflows bearingcal::reports)
 
 # Hostile paths at every place a path enters the CLI, the YAML fuzz crash, main's catch-all
 # (issue 16): runs the built binary, as cli_test does.
@@ -86,4 +86,4 @@ target_compile_definitions(reader_budget_test PRIVATE
 
 # report.json of the twin and of calibrate_131.yaml against tests/golden/ (issue 11: the
 # architecture step changes no number).
-bearingcal_add_test(report_golden_test bearingcal::app_lib)
+bearingcal_add_test(report_golden_test bearingcal::workflows bearingcal::reports)

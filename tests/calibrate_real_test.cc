@@ -1,7 +1,8 @@
 // One converged fit of a real record, end to end: configs/calibrations/calibrate_131_converged.yaml
-// (CWRU 131, resonator frequency and sensor gain free) through `bearingcal calibrate`'s entry
-// point (RunCalibrate: read, band selection, features, multi-start-free LM, covariance,
-// report.json), checked against the README's table "A converged fit of a real record".
+// (CWRU 131, resonator frequency and sensor gain free) through the job of `bearingcal calibrate`
+// (workflows/calibration_job.h: read, band selection, features, multi-start-free LM, covariance;
+// report.json from reports/calibration_json.h), checked against the README's table "A converged
+// fit of a real record".
 //
 // Twins cannot catch a wrong feature (the "measured" and the simulated side share the code, so a
 // symmetric bug cancels); a real record can: its measured features come from the data.
@@ -18,7 +19,9 @@
 #include <sstream>
 #include <string>
 
-#include "app/calibrate_command.h"
+#include "reports/calibration_json.h"
+#include "workflows/calibration_config.h"
+#include "workflows/calibration_job.h"
 #include "gtest/gtest.h"
 #include "nlohmann/json.hpp"
 
@@ -47,20 +50,18 @@ TEST(CalibrateRealTest, Record131ConvergesToTheReadmeFigures) {
     GTEST_SKIP() << "no CWRU record 131 in " << DataDir()
                  << " (set BEARINGCAL_DATA_DIR to the directory of the CWRU .mat files)";
   }
-  // The config names ${BEARINGCAL_DATA_DIR}; the loader falls back to the same default.
-  const std::string out_dir = ::testing::TempDir() + "/calibrate_real_131";
-  CalibrateArgs args;
-  args.config =
+  // The config names ${BEARINGCAL_DATA_DIR}; the loader falls back to the same default. The job
+  // of `bearingcal calibrate` (workflows/calibration_job.h) and its report.json.
+  const std::string path =
       std::string(BEARINGCAL_SOURCE_DIR) + "/configs/calibrations/calibrate_131_converged.yaml";
-  args.out_dir = out_dir;
-  args.quiet = true;
-  std::ostringstream out, err;
-  const int code = RunCalibrate(args, out, err);
-  ASSERT_EQ(code, 0) << "exit " << code << " (5: not converged)\n" << err.str() << out.str();
-
-  std::ifstream in(out_dir + "/report.json");
-  ASSERT_TRUE(in.good()) << out_dir << "/report.json";
-  const nlohmann::json report = nlohmann::json::parse(in);
+  CalibrationConfig config;
+  std::string error;
+  ASSERT_TRUE(LoadCalibrationConfig(path, &config, &error)) << error;
+  CalibrationJob job;
+  JobFailure failure;
+  ASSERT_TRUE(PrepareCalibrationJob(config, {}, &job, &failure)) << failure.message;
+  ASSERT_TRUE(RunCalibrationJob(&job, nullptr, &failure)) << failure.message;
+  const nlohmann::json report = nlohmann::json::parse(CalibrationJobJson(job).dump(2));
   const nlohmann::json& fit = report.at("fit");
   EXPECT_TRUE(fit.at("converged").get<bool>());
   EXPECT_EQ(fit.at("termination").get<std::string>(), "CONVERGENCE");

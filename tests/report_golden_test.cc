@@ -25,7 +25,9 @@
 #include <string>
 #include <vector>
 
-#include "app/calibrate_command.h"
+#include "reports/calibration_json.h"
+#include "workflows/calibration_config.h"
+#include "workflows/calibration_job.h"
 #include "gtest/gtest.h"
 #include "nlohmann/json.hpp"
 
@@ -117,22 +119,32 @@ void Compare(const json& want, const json& got, const std::string& path,
   if (want != got) differ("value");
 }
 
-// Runs one subcommand into a fresh folder and compares its report.json with the golden one.
-void CheckAgainstGolden(const std::string& name, bool twin, int expected_exit) {
+// Runs the job of `bearingcal calibrate` or `twin` (workflows/calibration_job.h) and builds its
+// report.json (reports/calibration_json.h), as the command does, and compares it with the
+// golden one (app/calibrate_command.cc writes exactly this JSON, dumped with 2 spaces).
+void CheckAgainstGolden(const std::string& name, bool twin, bool expect_converged) {
   const std::string source = BEARINGCAL_SOURCE_DIR;
-  const std::string out_dir = ::testing::TempDir() + "/report_golden_" + name;
-  std::error_code ec;
-  std::filesystem::remove_all(out_dir, ec);
-  CalibrateArgs args;
-  args.config = source + "/configs/calibrations/" + name + ".yaml";
-  args.out_dir = out_dir;
-  args.quiet = true;
-  std::ostringstream out, err;
-  const int code = twin ? RunTwin(args, out, err) : RunCalibrate(args, out, err);
-  ASSERT_EQ(code, expected_exit) << err.str() << out.str();
-
-  std::ifstream in(out_dir + "/report.json");
-  ASSERT_TRUE(in.good()) << out_dir << "/report.json";
+  const std::string config_path = source + "/configs/calibrations/" + name + ".yaml";
+  CalibrationConfig config;
+  std::string error;
+  ASSERT_TRUE(LoadCalibrationConfig(config_path, &config, &error)) << error;
+  JobFailure failure;
+  json report;
+  if (twin) {
+    TwinJob job;
+    ASSERT_TRUE(PrepareTwinJob(config, config_path, &job, &failure)) << failure.message;
+    ASSERT_TRUE(RunTwinJob(&job, &failure)) << failure.message;
+    EXPECT_EQ(job.result.converged, expect_converged) << job.result.termination;
+    report = TwinJobJson(job);
+  } else {
+    CalibrationJob job;
+    ASSERT_TRUE(PrepareCalibrationJob(config, {}, &job, &failure)) << failure.message;
+    ASSERT_TRUE(RunCalibrationJob(&job, nullptr, &failure)) << failure.message;
+    EXPECT_EQ(job.result.converged, expect_converged) << job.result.termination;
+    report = CalibrationJobJson(job);
+  }
+  // Through text, as the command writes it (doubles round-trip exactly).
+  std::istringstream in(report.dump(2));
   const std::vector<std::pair<std::string, std::string>> dirs = {
       {Canonical(DataDir()), "${DATA}"}, {DataDir(), "${DATA}"},
       {Canonical(source), "${SOURCE}"}, {source, "${SOURCE}"}};
@@ -160,14 +172,14 @@ void CheckAgainstGolden(const std::string& name, bool twin, int expected_exit) {
                              << "If the change is meant, rerun with BEARINGCAL_UPDATE_GOLDEN=1.";
 }
 
-TEST(ReportGoldenTest, TwinOfRecord131) { CheckAgainstGolden("twin_131", true, 0); }
+TEST(ReportGoldenTest, TwinOfRecord131) { CheckAgainstGolden("twin_131", true, true); }
 
 TEST(ReportGoldenTest, CalibrationOfRecord131) {
   if (!std::filesystem::exists(DataDir() + "/131.mat")) {
     GTEST_SKIP() << "no CWRU record 131 in " << DataDir()
                  << " (set BEARINGCAL_DATA_DIR to the directory of the CWRU .mat files)";
   }
-  CheckAgainstGolden("calibrate_131", false, kExitNotConverged);
+  CheckAgainstGolden("calibrate_131", false, false);  // NO_CONVERGENCE: exit 5 in the CLI
 }
 
 // The comparison itself: a moved number, a changed string, a key gone or new, and a wall time
