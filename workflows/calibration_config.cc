@@ -12,12 +12,12 @@
 
 namespace bearingcal {
 
-bool LoadCalibrationConfig(const std::string& path, CalibrationConfig* config, std::string* error) {
-  *config = CalibrationConfig();
-  config->path = path;
-  YamlMap top;
-  if (!YamlMap::LoadFile(path, &top, error)) return false;
-  ConfigErrors errors;
+namespace {
+
+// model: the run config, with its bearing and rig (not this file itself, not a calibration
+// config).
+void ReadModel(YamlMap& top, const std::string& path, CalibrationConfig* config,
+               ConfigErrors& errors) {
   std::string model_path;
   std::error_code ec;
   YamlMap model_top;
@@ -36,141 +36,152 @@ bool LoadCalibrationConfig(const std::string& path, CalibrationConfig* config, s
       errors.Add(top.Where("model") + ": the model run config cannot be used:\n" + why);
     }
   }
-  const auto read_records = [&](const char* key, std::vector<RecordSpec>* out) {
-    std::vector<YamlMap> records;
-    if (!top.GetMapList(key, &records, &errors, false)) return;
-    for (YamlMap& r : records) {
-      RecordSpec spec;
-      if (r.GetPath("path", &spec.path, &errors, true,
-                    {{"BEARINGCAL_DATA_DIR", BEARINGCAL_DEFAULT_DATA_DIR}})) {
-        // Never std::filesystem::exists: it throws on a name over 255 bytes.
-        bool missing = false;
-        const std::string problem = InputFileProblem(spec.path, &missing);
-        if (missing) {
-          errors.Add(r.Where("path") + ": record file " + QuotePath(spec.path) +
-                     " does not exist (set BEARINGCAL_DATA_DIR or fix the path)");
-        } else if (!problem.empty()) {
-          errors.Add(r.Where("path") + ": record file " + QuotePath(spec.path) +
-                     " cannot be read: " + problem);
-        }
+}
+
+// records: or validation_records: a list of {path, channel, radial_load_n}.
+void ReadRecords(YamlMap& top, const char* key, std::vector<RecordSpec>* out,
+                 ConfigErrors& errors) {
+  std::vector<YamlMap> records;
+  if (!top.GetMapList(key, &records, &errors, false)) return;
+  for (YamlMap& r : records) {
+    RecordSpec spec;
+    if (r.GetPath("path", &spec.path, &errors, true,
+                  {{"BEARINGCAL_DATA_DIR", BEARINGCAL_DEFAULT_DATA_DIR}})) {
+      // Never std::filesystem::exists: it throws on a name over 255 bytes.
+      bool missing = false;
+      const std::string problem = InputFileProblem(spec.path, &missing);
+      if (missing) {
+        errors.Add(r.Where("path") + ": record file " + QuotePath(spec.path) +
+                   " does not exist (set BEARINGCAL_DATA_DIR or fix the path)");
+      } else if (!problem.empty()) {
+        errors.Add(r.Where("path") + ": record file " + QuotePath(spec.path) +
+                   " cannot be read: " + problem);
       }
-      r.GetChoice("channel", {"DE", "FE", "BA"}, &spec.channel, &errors, false);
-      r.GetInRange("radial_load_n", &spec.radial_load_n, 0.0, 1e6, true, "N", &errors, false);
-      r.CheckUnknownKeys(&errors);
-      out->push_back(spec);
     }
-  };
-  read_records("records", &config->records);
-  read_records("validation_records", &config->validation_records);
-  YamlMap cal;
+    r.GetChoice("channel", {"DE", "FE", "BA"}, &spec.channel, &errors, false);
+    r.GetInRange("radial_load_n", &spec.radial_load_n, 0.0, 1e6, true, "N", &errors, false);
+    r.CheckUnknownKeys(&errors);
+    out->push_back(spec);
+  }
+}
+
+// calibration: the features and the solver's options, each checked against its range.
+void ReadSolveOptions(YamlMap& cal, CalibrationConfig* config, ConfigErrors& errors) {
   FeatureOptions& f = config->features;
   SolveOptions& s = config->solve;
-  if (top.GetMap("calibration", &cal, &errors, true)) {
-    cal.GetChoice("family", {"bpfo", "bpfi", "bsf2"}, &f.family, &errors, false);
-    cal.Get("harmonics", &f.harmonics, &errors, false);
-    cal.Get("band", &f.band, &errors, false);
-    cal.GetInRange("segment_s", &f.segment_s, 0.2, 10.0, false, "s", &errors, false);
-    cal.Get("shape_bands", &f.shape_bands, &errors, false);
-    cal.GetInRange("noise_floor_db", &f.floor_db, 0.0, 20.0, true, "dB", &errors, false);
-    cal.GetInRange("slip_tolerance", &f.slip_tolerance, 0.0, 0.1, true, "", &errors, false);
-    std::string derivatives = "autodiff";
-    cal.GetChoice("derivatives", {"autodiff", "central"}, &derivatives, &errors, false);
-    s.autodiff = derivatives == "autodiff";
-    cal.Get("starts", &s.starts, &errors, false);
-    cal.Get("start_iterations", &s.start_iterations, &errors, false);
-    cal.Get("refine", &s.refine, &errors, false);
-    cal.Get("max_iterations", &s.max_iterations, &errors, false);
-    int seed = 1;
-    if (cal.Get("seed", &seed, &errors, false)) s.seed = static_cast<unsigned>(seed);
-    cal.Get("threads", &s.num_threads, &errors, false);
-    cal.GetInRange("max_record_s", &config->max_record_s, 1.0, 3600.0, false, "s", &errors, false);
-    cal.Get("line_search_iterations", &s.line_search_iterations, &errors, false);
-    cal.Get("bootstrap", &s.bootstrap, &errors, false);
-    std::string scaling = "measured";
-    cal.GetChoice("noise_scaling", {"measured", "estimated"}, &scaling, &errors, false);
-    s.noise_scaling = scaling == "estimated" ? NoiseScaling::kEstimated : NoiseScaling::kMeasured;
-    cal.Get("profile_points", &s.profile_points, &errors, false);
-    cal.Get("profile_iterations", &s.profile_iterations, &errors, false);
-    if (s.profile_points < 3 || s.profile_points > 200) {
-      errors.Add(cal.Where("profile_points") + ": calibration.profile_points must lie in [3, 200]");
-    }
-    if (s.profile_iterations < 1) {
-      errors.Add(cal.Where("profile_iterations") + ": calibration.profile_iterations must be at least 1");
-    }
-    std::string profile;
-    if (cal.Get("profile", &profile, &errors, false,
-                "names of free parameters, separated by commas: profile: resonator_damping_ratio")) {
-      std::string name;
-      for (char c : profile + ",") {
-        if (c == ',' || c == ' ') {
-          if (!name.empty()) s.profile.push_back(name);
-          name.clear();
-        } else {
-          name += c;
-        }
-      }
-    }
-    cal.Get("bootstrap_iterations", &s.bootstrap_iterations, &errors, false);
-    if (s.bootstrap < 0 || s.bootstrap > 10000) {
-      errors.Add(cal.Where("bootstrap") + ": calibration.bootstrap must lie in [0, 10000]");
-    }
-    if (s.bootstrap_iterations < 1) {
-      errors.Add(cal.Where("bootstrap_iterations") + ": calibration.bootstrap_iterations must be at least 1");
-    }
-    if (s.line_search_iterations < 1 || s.line_search_iterations > 100) {
-      errors.Add(cal.Where("line_search_iterations") +
-                 ": calibration.line_search_iterations must lie in [1, 100]");
-    }
-    if (cal.Get("slip_jitter_grid_rad", &config->slip_jitter_grid, &errors, false)) {
-      for (double v : config->slip_jitter_grid) {
-        if (!(v >= 0.0 && v <= 0.5)) {
-          errors.Add(cal.Where("slip_jitter_grid_rad") +
-                     ": calibration.slip_jitter_grid_rad values must lie in [0, 0.5] rad");
-        }
-      }
-    }
-    if (s.starts < 0 || s.starts > 1000) errors.Add(cal.Where("starts") + ": calibration.starts must lie in [0, 1000]");
-    if (s.refine < 1) errors.Add(cal.Where("refine") + ": calibration.refine must be at least 1");
-    if (s.max_iterations < 1) errors.Add(cal.Where("max_iterations") + ": calibration.max_iterations must be at least 1");
-    if (s.start_iterations < 1) errors.Add(cal.Where("start_iterations") + ": calibration.start_iterations must be at least 1");
-    if (s.num_threads < 1 || s.num_threads > 256) errors.Add(cal.Where("threads") + ": calibration.threads must lie in [1, 256]");
-    std::string why;
-    if (!f.IsValid(&why)) errors.Add(cal.Where() + ": " + why);
-    std::vector<YamlMap> params;
-    if (cal.GetMapList("parameters", &params, &errors, true)) {
-      if (params.empty()) errors.Add(cal.Where("parameters") + ": calibration.parameters is empty; free at least one");
-      for (YamlMap& p : params) {
-        ParameterSpec spec;
-        spec.where = p.Where();
-        p.Get("name", &spec.name, &errors, true, "one of " + ParameterNames());
-        spec.has_initial = p.Get("initial", &spec.initial, &errors, false);
-        p.Get("lower", &spec.lower, &errors, true);
-        p.Get("upper", &spec.upper, &errors, true);
-        p.CheckUnknownKeys(&errors);
-        if (!spec.name.empty()) {
-          if (!spec.has_initial && spec.name != "resonator_frequency_hz") {
-            errors.Add(spec.where + ": parameter '" + spec.name +
-                       "' needs 'initial' (only resonator_frequency_hz defaults, to the band centre)");
-          }
-          FreeParameter fp;
-          const double initial = spec.has_initial ? spec.initial : 0.5 * (spec.lower + spec.upper);
-          if (!MakeFreeParameter(spec.name, initial, spec.lower, spec.upper, spec.where, &fp, &why)) {
-            errors.Add(why);
-          }
-        }
-        config->parameters.push_back(spec);
-      }
-    }
-    for (const std::string& name : s.profile) {
-      bool free = false;
-      for (const ParameterSpec& p : config->parameters) free = free || p.name == name;
-      if (!free) {
-        errors.Add(cal.Where("profile") + ": calibration.profile names '" + name +
-                   "', which is not a free parameter of calibration.parameters");
-      }
-    }
-    cal.CheckUnknownKeys(&errors);
+  cal.GetChoice("family", {"bpfo", "bpfi", "bsf2"}, &f.family, &errors, false);
+  cal.Get("harmonics", &f.harmonics, &errors, false);
+  cal.Get("band", &f.band, &errors, false);
+  cal.GetInRange("segment_s", &f.segment_s, 0.2, 10.0, false, "s", &errors, false);
+  cal.Get("shape_bands", &f.shape_bands, &errors, false);
+  cal.GetInRange("noise_floor_db", &f.floor_db, 0.0, 20.0, true, "dB", &errors, false);
+  cal.GetInRange("slip_tolerance", &f.slip_tolerance, 0.0, 0.1, true, "", &errors, false);
+  std::string derivatives = "autodiff";
+  cal.GetChoice("derivatives", {"autodiff", "central"}, &derivatives, &errors, false);
+  s.autodiff = derivatives == "autodiff";
+  cal.Get("starts", &s.starts, &errors, false);
+  cal.Get("start_iterations", &s.start_iterations, &errors, false);
+  cal.Get("refine", &s.refine, &errors, false);
+  cal.Get("max_iterations", &s.max_iterations, &errors, false);
+  int seed = 1;
+  if (cal.Get("seed", &seed, &errors, false)) s.seed = static_cast<unsigned>(seed);
+  cal.Get("threads", &s.num_threads, &errors, false);
+  cal.GetInRange("max_record_s", &config->max_record_s, 1.0, 3600.0, false, "s", &errors, false);
+  cal.Get("line_search_iterations", &s.line_search_iterations, &errors, false);
+  cal.Get("bootstrap", &s.bootstrap, &errors, false);
+  std::string scaling = "measured";
+  cal.GetChoice("noise_scaling", {"measured", "estimated"}, &scaling, &errors, false);
+  s.noise_scaling = scaling == "estimated" ? NoiseScaling::kEstimated : NoiseScaling::kMeasured;
+  cal.Get("profile_points", &s.profile_points, &errors, false);
+  cal.Get("profile_iterations", &s.profile_iterations, &errors, false);
+  if (s.profile_points < 3 || s.profile_points > 200) {
+    errors.Add(cal.Where("profile_points") + ": calibration.profile_points must lie in [3, 200]");
   }
+  if (s.profile_iterations < 1) {
+    errors.Add(cal.Where("profile_iterations") + ": calibration.profile_iterations must be at least 1");
+  }
+  std::string profile;
+  if (cal.Get("profile", &profile, &errors, false,
+              "names of free parameters, separated by commas: profile: resonator_damping_ratio")) {
+    std::string name;
+    for (char c : profile + ",") {
+      if (c == ',' || c == ' ') {
+        if (!name.empty()) s.profile.push_back(name);
+        name.clear();
+      } else {
+        name += c;
+      }
+    }
+  }
+  cal.Get("bootstrap_iterations", &s.bootstrap_iterations, &errors, false);
+  if (s.bootstrap < 0 || s.bootstrap > 10000) {
+    errors.Add(cal.Where("bootstrap") + ": calibration.bootstrap must lie in [0, 10000]");
+  }
+  if (s.bootstrap_iterations < 1) {
+    errors.Add(cal.Where("bootstrap_iterations") + ": calibration.bootstrap_iterations must be at least 1");
+  }
+  if (s.line_search_iterations < 1 || s.line_search_iterations > 100) {
+    errors.Add(cal.Where("line_search_iterations") +
+               ": calibration.line_search_iterations must lie in [1, 100]");
+  }
+  if (cal.Get("slip_jitter_grid_rad", &config->slip_jitter_grid, &errors, false)) {
+    for (double v : config->slip_jitter_grid) {
+      if (!(v >= 0.0 && v <= 0.5)) {
+        errors.Add(cal.Where("slip_jitter_grid_rad") +
+                   ": calibration.slip_jitter_grid_rad values must lie in [0, 0.5] rad");
+      }
+    }
+  }
+  if (s.starts < 0 || s.starts > 1000) errors.Add(cal.Where("starts") + ": calibration.starts must lie in [0, 1000]");
+  if (s.refine < 1) errors.Add(cal.Where("refine") + ": calibration.refine must be at least 1");
+  if (s.max_iterations < 1) errors.Add(cal.Where("max_iterations") + ": calibration.max_iterations must be at least 1");
+  if (s.start_iterations < 1) errors.Add(cal.Where("start_iterations") + ": calibration.start_iterations must be at least 1");
+  if (s.num_threads < 1 || s.num_threads > 256) errors.Add(cal.Where("threads") + ": calibration.threads must lie in [1, 256]");
+  std::string why;
+  if (!f.IsValid(&why)) errors.Add(cal.Where() + ": " + why);
+}
+
+// calibration.parameters: the free parameters with bounds, and the profiled names among them.
+void ReadParameters(YamlMap& cal, CalibrationConfig* config, ConfigErrors& errors) {
+  SolveOptions& s = config->solve;
+  std::string why;
+  std::vector<YamlMap> params;
+  if (cal.GetMapList("parameters", &params, &errors, true)) {
+    if (params.empty()) errors.Add(cal.Where("parameters") + ": calibration.parameters is empty; free at least one");
+    for (YamlMap& p : params) {
+      ParameterSpec spec;
+      spec.where = p.Where();
+      p.Get("name", &spec.name, &errors, true, "one of " + ParameterNames());
+      spec.has_initial = p.Get("initial", &spec.initial, &errors, false);
+      p.Get("lower", &spec.lower, &errors, true);
+      p.Get("upper", &spec.upper, &errors, true);
+      p.CheckUnknownKeys(&errors);
+      if (!spec.name.empty()) {
+        if (!spec.has_initial && spec.name != "resonator_frequency_hz") {
+          errors.Add(spec.where + ": parameter '" + spec.name +
+                     "' needs 'initial' (only resonator_frequency_hz defaults, to the band centre)");
+        }
+        FreeParameter fp;
+        const double initial = spec.has_initial ? spec.initial : 0.5 * (spec.lower + spec.upper);
+        if (!MakeFreeParameter(spec.name, initial, spec.lower, spec.upper, spec.where, &fp, &why)) {
+          errors.Add(why);
+        }
+      }
+      config->parameters.push_back(spec);
+    }
+  }
+  for (const std::string& name : s.profile) {
+    bool free = false;
+    for (const ParameterSpec& p : config->parameters) free = free || p.name == name;
+    if (!free) {
+      errors.Add(cal.Where("profile") + ": calibration.profile names '" + name +
+                 "', which is not a free parameter of calibration.parameters");
+    }
+  }
+}
+
+// twin: the twin experiment's conditions and its truth for every free parameter.
+void ReadTwin(YamlMap& top, CalibrationConfig* config, ConfigErrors& errors) {
   YamlMap twin;
   if (top.GetMap("twin", &twin, &errors, false)) {
     TwinSpec& t = config->twin;
@@ -196,6 +207,26 @@ bool LoadCalibrationConfig(const std::string& path, CalibrationConfig* config, s
     }
     twin.CheckUnknownKeys(&errors);
   }
+}
+
+}  // namespace
+
+bool LoadCalibrationConfig(const std::string& path, CalibrationConfig* config, std::string* error) {
+  *config = CalibrationConfig();
+  config->path = path;
+  YamlMap top;
+  if (!YamlMap::LoadFile(path, &top, error)) return false;
+  ConfigErrors errors;
+  ReadModel(top, path, config, errors);
+  ReadRecords(top, "records", &config->records, errors);
+  ReadRecords(top, "validation_records", &config->validation_records, errors);
+  YamlMap cal;
+  if (top.GetMap("calibration", &cal, &errors, true)) {
+    ReadSolveOptions(cal, config, errors);
+    ReadParameters(cal, config, errors);
+    cal.CheckUnknownKeys(&errors);
+  }
+  ReadTwin(top, config, errors);
   top.CheckUnknownKeys(&errors);
   if (!errors.empty()) {
     if (error != nullptr) *error = errors.ToString();
