@@ -161,11 +161,11 @@ void ReadRig(YamlMap& rig, RunConfig* c, ConfigErrors* errors) {
   rig.CheckUnknownKeys(errors);
 }
 
-void ReadRun(YamlMap& top, RunConfig* c, ConfigErrors* errors) {
-  ModelSetup& s = c->setup;
-  ModelParameters<double>& p = c->params;
-  const double ball_d = s.geometry.ball_diameter_m > 0.0 ? s.geometry.ball_diameter_m : kInf;
-
+// operating:
+void ReadOperating(YamlMap& top, RunConfig* c, ConfigErrors* errors) {
+  [[maybe_unused]] ModelSetup& s = c->setup;
+  [[maybe_unused]] ModelParameters<double>& p = c->params;
+  [[maybe_unused]] const double ball_d = s.geometry.ball_diameter_m > 0.0 ? s.geometry.ball_diameter_m : kInf;
   YamlMap op;
   if (top.GetMap("operating", &op, errors, true)) {
     op.GetInRange("speed_rpm", &s.shaft_rpm, 0.0, 1e5, true, "rpm", errors, true,
@@ -191,7 +191,13 @@ void ReadRun(YamlMap& top, RunConfig* c, ConfigErrors* errors) {
     op.Get("gravity", &s.gravity, errors, false);
     op.CheckUnknownKeys(errors);
   }
+}
 
+// lubricant:
+void ReadLubricant(YamlMap& top, RunConfig* c, ConfigErrors* errors) {
+  [[maybe_unused]] ModelSetup& s = c->setup;
+  [[maybe_unused]] ModelParameters<double>& p = c->params;
+  [[maybe_unused]] const double ball_d = s.geometry.ball_diameter_m > 0.0 ? s.geometry.ball_diameter_m : kInf;
   YamlMap lub;
   if (top.GetMap("lubricant", &lub, errors, false)) {
     lub.GetInRange("viscosity_pa_s", &s.lubricant.viscosity_pa_s, 0.0, 100.0, true, "Pa s", errors,
@@ -200,7 +206,13 @@ void ReadRun(YamlMap& top, RunConfig* c, ConfigErrors* errors) {
                    1e-6, true, "m^2/N", errors, true);
     lub.CheckUnknownKeys(errors);
   }
+}
 
+// film:
+void ReadFilm(YamlMap& top, RunConfig* c, ConfigErrors* errors) {
+  [[maybe_unused]] ModelSetup& s = c->setup;
+  [[maybe_unused]] ModelParameters<double>& p = c->params;
+  [[maybe_unused]] const double ball_d = s.geometry.ball_diameter_m > 0.0 ? s.geometry.ball_diameter_m : kInf;
   YamlMap film;
   if (top.GetMap("film", &film, errors, false)) {
     std::string model = "reference_load", formula = "minimum";
@@ -214,7 +226,13 @@ void ReadRun(YamlMap& top, RunConfig* c, ConfigErrors* errors) {
                     errors, false, "omit it for the kinematic value");
     film.CheckUnknownKeys(errors);
   }
+}
 
+// defect:
+void ReadDefect(YamlMap& top, RunConfig* c, ConfigErrors* errors) {
+  [[maybe_unused]] ModelSetup& s = c->setup;
+  [[maybe_unused]] ModelParameters<double>& p = c->params;
+  [[maybe_unused]] const double ball_d = s.geometry.ball_diameter_m > 0.0 ? s.geometry.ball_diameter_m : kInf;
   YamlMap defect;
   if (top.GetMap("defect", &defect, errors, false)) {
     std::string location = "none", profile = "sine_entry";
@@ -257,7 +275,13 @@ void ReadRun(YamlMap& top, RunConfig* c, ConfigErrors* errors) {
     }
     defect.CheckUnknownKeys(errors);
   }
+}
 
+// contact:
+void ReadContact(YamlMap& top, RunConfig* c, ConfigErrors* errors) {
+  [[maybe_unused]] ModelSetup& s = c->setup;
+  [[maybe_unused]] ModelParameters<double>& p = c->params;
+  [[maybe_unused]] const double ball_d = s.geometry.ball_diameter_m > 0.0 ? s.geometry.ball_diameter_m : kInf;
   YamlMap contact;
   if (top.GetMap("contact", &contact, errors, false)) {
     if (contact.GetInRange("stiffness_n_per_m1_5", &p.contact_stiffness_n_per_m1_5, 0.0, 1e13, true,
@@ -281,7 +305,13 @@ void ReadRun(YamlMap& top, RunConfig* c, ConfigErrors* errors) {
     contact.Get("load_zone_mask", &s.load_zone_mask, errors, false);
     contact.CheckUnknownKeys(errors);
   }
+}
 
+// slip:
+void ReadSlip(YamlMap& top, RunConfig* c, ConfigErrors* errors) {
+  [[maybe_unused]] ModelSetup& s = c->setup;
+  [[maybe_unused]] ModelParameters<double>& p = c->params;
+  [[maybe_unused]] const double ball_d = s.geometry.ball_diameter_m > 0.0 ? s.geometry.ball_diameter_m : kInf;
   YamlMap slip;
   if (top.GetMap("slip", &slip, errors, false)) {
     slip.GetInRange("jitter_rad", &s.slip_jitter_rad, 0.0, 0.2, false, "rad", errors, false,
@@ -297,7 +327,13 @@ void ReadRun(YamlMap& top, RunConfig* c, ConfigErrors* errors) {
     }
     slip.CheckUnknownKeys(errors);
   }
+}
 
+// sensor:
+void ReadSensor(YamlMap& top, RunConfig* c, ConfigErrors* errors) {
+  [[maybe_unused]] ModelSetup& s = c->setup;
+  [[maybe_unused]] ModelParameters<double>& p = c->params;
+  [[maybe_unused]] const double ball_d = s.geometry.ball_diameter_m > 0.0 ? s.geometry.ball_diameter_m : kInf;
   YamlMap sensor;
   if (top.GetMap("sensor", &sensor, errors, false)) {
     std::string output = "resonator", unit = "m_s2";
@@ -308,7 +344,13 @@ void ReadRun(YamlMap& top, RunConfig* c, ConfigErrors* errors) {
     c->output_in_g = unit == "g";
     sensor.CheckUnknownKeys(errors);
   }
+}
 
+// simulation:
+void ReadSimulation(YamlMap& top, RunConfig* c, ConfigErrors* errors) {
+  [[maybe_unused]] ModelSetup& s = c->setup;
+  [[maybe_unused]] ModelParameters<double>& p = c->params;
+  [[maybe_unused]] const double ball_d = s.geometry.ball_diameter_m > 0.0 ? s.geometry.ball_diameter_m : kInf;
   YamlMap sim;
   SimulationOptions& o = c->simulation;
   if (top.GetMap("simulation", &sim, errors, false)) {
@@ -344,6 +386,18 @@ void ReadRun(YamlMap& top, RunConfig* c, ConfigErrors* errors) {
         integrator == "dormand_prince" ? IntegratorKind::kDormandPrince : IntegratorKind::kRk4;
     sim.CheckUnknownKeys(errors);
   }
+}
+
+// A run config's sections after its bearing and rig, in the order of their messages.
+void ReadRun(YamlMap& top, RunConfig* c, ConfigErrors* errors) {
+  ReadOperating(top, c, errors);
+  ReadLubricant(top, c, errors);
+  ReadFilm(top, c, errors);
+  ReadDefect(top, c, errors);
+  ReadContact(top, c, errors);
+  ReadSlip(top, c, errors);
+  ReadSensor(top, c, errors);
+  ReadSimulation(top, c, errors);
 }
 
 }  // namespace
