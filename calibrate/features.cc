@@ -180,74 +180,56 @@ bool FeatureOptions::IsValid(std::string* error) const {
   return Fail(m.str(), error);
 }
 
-bool MeasureFeatures(const Recording& recording, double fault_hz, const FeatureOptions& o,
-                     MeasuredFeatures* out, std::string* error) {
-  if (!o.IsValid(error)) return false;
-  const std::string where = "record " + recording.record + " (" + recording.source + "): ";
-  MeasuredFeatures m;
-  m.record = recording.record;
-  m.source = recording.source;
-  m.sha256 = recording.sha256;
-  m.fs_hz = recording.fs_hz;
-  m.rpm = recording.rpm;
-  m.nominal_fault_hz = fault_hz;
-  std::vector<double> x = recording.InMetersPerSecondSquared();
-  m.segment_samples = static_cast<int>(std::lround(o.segment_s * recording.fs_hz));
-  m.segments_total = static_cast<int>(x.size() / m.segment_samples);
-  if (m.segments_total < 2) {
-    return Fail(where + "it holds " + std::to_string(x.size()) + " samples, fewer than two " +
-                    "segments of calibration.segment_s = " + Num(o.segment_s) +
-                    " s; the spread of the features needs at least two",
+namespace {
+
+// MeasureFeatures, stage 1: segments with a dropout or clipping are left out (listed in
+// m->rejected_segments); the rest are joined end to end in *x (a clean record is used as it is).
+bool DropBadSegments(const std::string& where, const FeatureOptions& o, MeasuredFeatures* mp,
+                     std::vector<double>* xp, std::string* error) {
+  MeasuredFeatures& m = *mp;
+  std::vector<double>& x = *xp;
+  const std::vector<SignalIssue> issues = FindSignalIssues(x, m.fs_hz, QualityOptions());
+  std::vector<std::string> reasons(m.segments_total);
+  for (const SignalIssue& issue : issues) {
+    const size_t first = issue.begin / m.segment_samples;
+    const size_t last = (issue.end - 1) / m.segment_samples;
+    for (size_t s = first; s <= last && s < reasons.size(); ++s) {
+      if (!reasons[s].empty()) reasons[s] += ", ";
+      char text[96];
+      std::snprintf(text, sizeof text, "%s at %.4f–%.4f s", issue.kind.c_str(),
+                    issue.begin / m.fs_hz, issue.end / m.fs_hz);
+      reasons[s] += text;
+    }
+  }
+  std::vector<double> kept;
+  for (int s = 0; s < m.segments_total; ++s) {
+    if (reasons[s].empty()) {
+      kept.insert(kept.end(), x.begin() + static_cast<long>(s) * m.segment_samples,
+                  x.begin() + static_cast<long>(s + 1) * m.segment_samples);
+    } else {
+      m.rejected_segments.push_back({s, s * o.segment_s, (s + 1) * o.segment_s, reasons[s]});
+    }
+  }
+  m.segments = m.segments_total - static_cast<int>(m.rejected_segments.size());
+  if (m.segments < 2) {
+    return Fail(where + std::to_string(m.rejected_segments.size()) + " of " +
+                    std::to_string(m.segments_total) + " segments of " + Num(o.segment_s) +
+                    " s hold a dropout or clipping (first: segment " +
+                    std::to_string(m.rejected_segments.front().index) + ", " +
+                    m.rejected_segments.front().reason +
+                    "); a fit needs two clean segments: use a cleaner stretch of the record or "
+                    "shorter calibration.segment_s",
                 error);
   }
-  // Segments with a dropout or clipping are left out; the rest are joined end to end (a clean
-  // record is used as it is).
-  {
-    const std::vector<SignalIssue> issues = FindSignalIssues(x, m.fs_hz, QualityOptions());
-    std::vector<std::string> reasons(m.segments_total);
-    for (const SignalIssue& issue : issues) {
-      const size_t first = issue.begin / m.segment_samples;
-      const size_t last = (issue.end - 1) / m.segment_samples;
-      for (size_t s = first; s <= last && s < reasons.size(); ++s) {
-        if (!reasons[s].empty()) reasons[s] += ", ";
-        char text[96];
-        std::snprintf(text, sizeof text, "%s at %.4f–%.4f s", issue.kind.c_str(),
-                      issue.begin / m.fs_hz, issue.end / m.fs_hz);
-        reasons[s] += text;
-      }
-    }
-    std::vector<double> kept;
-    for (int s = 0; s < m.segments_total; ++s) {
-      if (reasons[s].empty()) {
-        kept.insert(kept.end(), x.begin() + static_cast<long>(s) * m.segment_samples,
-                    x.begin() + static_cast<long>(s + 1) * m.segment_samples);
-      } else {
-        m.rejected_segments.push_back({s, s * o.segment_s, (s + 1) * o.segment_s, reasons[s]});
-      }
-    }
-    m.segments = m.segments_total - static_cast<int>(m.rejected_segments.size());
-    if (m.segments < 2) {
-      return Fail(where + std::to_string(m.rejected_segments.size()) + " of " +
-                      std::to_string(m.segments_total) + " segments of " + Num(o.segment_s) +
-                      " s hold a dropout or clipping (first: segment " +
-                      std::to_string(m.rejected_segments.front().index) + ", " +
-                      m.rejected_segments.front().reason +
-                      "); a fit needs two clean segments: use a cleaner stretch of the record or "
-                      "shorter calibration.segment_s",
-                  error);
-    }
-    if (!m.rejected_segments.empty()) x = std::move(kept);
-  }
-  const double top_hz = (o.harmonics + 1.0) * fault_hz * (1.0 + o.slip_tolerance);
-  if (!(top_hz < 0.4 * recording.fs_hz)) {
-    return Fail(where + "harmonic " + std::to_string(o.harmonics) + " of the " + o.family +
-                    " family (" + Num(o.harmonics * fault_hz) + " Hz, with the next harmonic "
-                    "and the slip window " + Num(top_hz) + " Hz) is beyond what a " +
-                    Num(recording.fs_hz) + " Hz record can show (0.4·fs = " +
-                    Num(0.4 * recording.fs_hz) + " Hz); lower calibration.harmonics",
-                error);
-  }
-  // The band, chosen on the whole record and frozen.
+  if (!m.rejected_segments.empty()) x = std::move(kept);
+  return true;
+}
+
+// Stage 2: the band, chosen on the whole record and frozen, and the envelope options of every
+// segment in it (up to top_hz, the highest harmonic with its slip window).
+bool FreezeBand(const std::string& where, const std::vector<double>& x, double fs_hz,
+                double top_hz, const FeatureOptions& o, MeasuredFeatures* mp, std::string* error) {
+  MeasuredFeatures& m = *mp;
   std::string method, why;
   double lo = 0, hi = 0;
   if (!ParseBandSpec(o.band, &method, &lo, &hi, &why)) return Fail(where + why, error);
@@ -258,9 +240,9 @@ bool MeasureFeatures(const Recording& recording, double fault_hz, const FeatureO
     // spectra are both unfiltered.
     ProtrugramOptions po;
     po.envelope_max_hz = std::max(500.0, top_hz);
-    po.bandwidth_hz = std::max(po.envelope_max_hz, 0.1 * recording.fs_hz);
+    po.bandwidth_hz = std::max(po.envelope_max_hz, 0.1 * fs_hz);
     po.min_hz = po.envelope_max_hz;
-    po.max_hz = 0.8 * 0.5 * recording.fs_hz;
+    po.max_hz = 0.8 * 0.5 * fs_hz;
     ok = SelectBandProtrugram(x, m.fs_hz, po, &m.band, &why);
   } else if (method == "kurtogram") {
     ok = SelectBandKurtogram(x, m.fs_hz, KurtogramOptions(), &m.band, &why);
@@ -273,7 +255,14 @@ bool MeasureFeatures(const Recording& recording, double fault_hz, const FeatureO
   m.envelope.max_frequency_hz = std::min(0.5 * m.fs_hz, top_hz);
   m.envelope.window = WindowKind::kHann;
   m.envelope.squared = true;
-  // The tracked fundamental, on the whole record.
+  return true;
+}
+
+// Stage 3: the fundamental tracked on the whole record's SES, and the shape sub-bands.
+bool TrackAndShape(const std::string& where, const std::vector<double>& x, double fault_hz,
+                   const FeatureOptions& o, MeasuredFeatures* mp, std::string* error) {
+  MeasuredFeatures& m = *mp;
+  std::string why;
   EnvelopeSpectrum<double> whole;
   if (!ComputeEnvelopeSpectrum(x, m.fs_hz, m.envelope, &whole, &why)) {
     return Fail(where + "envelope: " + why, error);
@@ -290,7 +279,15 @@ bool MeasureFeatures(const Recording& recording, double fault_hz, const FeatureO
       m.shape_edges_hz.push_back(lo + W);
     }
   }
-  // Segment features, their mean and spread. The measured powers include the floor already.
+  return true;
+}
+
+// Stage 4: the features of every clean segment, their mean and spread (the measured powers
+// include the floor already), and the mean SES.
+bool SegmentStatistics(const std::string& where, const std::vector<double>& x,
+                       const FeatureOptions& o, MeasuredFeatures* mp, std::string* error) {
+  MeasuredFeatures& m = *mp;
+  std::string why;
   const size_t nf = o.harmonics + (o.shape_bands >= 2 ? o.shape_bands : 0);
   std::vector<double> sum(nf, 0.0), sum2(nf, 0.0), floor_sum(nf, 0.0), p, fl;
   const std::vector<double> zeros(nf, 0.0);
@@ -335,6 +332,44 @@ bool MeasureFeatures(const Recording& recording, double fault_hz, const FeatureO
       m.shape_sigma_db.push_back(sigma);
     }
   }
+  return true;
+}
+
+}  // namespace
+
+bool MeasureFeatures(const Recording& recording, double fault_hz, const FeatureOptions& o,
+                     MeasuredFeatures* out, std::string* error) {
+  if (!o.IsValid(error)) return false;
+  const std::string where = "record " + recording.record + " (" + recording.source + "): ";
+  MeasuredFeatures m;
+  m.record = recording.record;
+  m.source = recording.source;
+  m.sha256 = recording.sha256;
+  m.fs_hz = recording.fs_hz;
+  m.rpm = recording.rpm;
+  m.nominal_fault_hz = fault_hz;
+  std::vector<double> x = recording.InMetersPerSecondSquared();
+  m.segment_samples = static_cast<int>(std::lround(o.segment_s * recording.fs_hz));
+  m.segments_total = static_cast<int>(x.size() / m.segment_samples);
+  if (m.segments_total < 2) {
+    return Fail(where + "it holds " + std::to_string(x.size()) + " samples, fewer than two " +
+                    "segments of calibration.segment_s = " + Num(o.segment_s) +
+                    " s; the spread of the features needs at least two",
+                error);
+  }
+  if (!DropBadSegments(where, o, &m, &x, error)) return false;
+  const double top_hz = (o.harmonics + 1.0) * fault_hz * (1.0 + o.slip_tolerance);
+  if (!(top_hz < 0.4 * recording.fs_hz)) {
+    return Fail(where + "harmonic " + std::to_string(o.harmonics) + " of the " + o.family +
+                    " family (" + Num(o.harmonics * fault_hz) + " Hz, with the next harmonic "
+                    "and the slip window " + Num(top_hz) + " Hz) is beyond what a " +
+                    Num(recording.fs_hz) + " Hz record can show (0.4·fs = " +
+                    Num(0.4 * recording.fs_hz) + " Hz); lower calibration.harmonics",
+                error);
+  }
+  if (!FreezeBand(where, x, m.fs_hz, top_hz, o, &m, error)) return false;
+  if (!TrackAndShape(where, x, fault_hz, o, &m, error)) return false;
+  if (!SegmentStatistics(where, x, o, &m, error)) return false;
   *out = std::move(m);
   return true;
 }
