@@ -11,6 +11,7 @@
 #include <random>
 #include <sstream>
 
+#include "base/error.h"
 #include "calibrate/features.h"
 #include "calibrate/parallel.h"
 #include "ceres/ceres.h"
@@ -20,11 +21,6 @@
 namespace bearingcal {
 namespace {
 
-
-bool Fail(const std::string& message, std::string* error) {
-  if (error != nullptr) *error = message;
-  return false;
-}
 
 // The model's fault fundamental of `family` at the setup's speed.
 double ModelFaultHz(const ModelSetup& setup, const std::string& family) {
@@ -103,7 +99,7 @@ class RecordEvaluator {
       for (double& v : *f) v = std::numeric_limits<double>::quiet_NaN();
     }
     for (double v : *f) {
-      if (!std::isfinite(v)) return Fail("a simulated feature is not finite", error);
+      if (!std::isfinite(v)) return Fail(error, "a simulated feature is not finite");
     }
     return true;
   }
@@ -165,7 +161,7 @@ class RecordEvaluator {
         for (Jet& v : f) v = Jet(std::numeric_limits<double>::quiet_NaN());
       }
       for (int r = 0; r < m; ++r) {
-        if (!ceres::isfinite(f[r])) return Fail("a simulated feature is not finite", error);
+        if (!ceres::isfinite(f[r])) return Fail(error, "a simulated feature is not finite");
         if (first == 0) residuals[r] = (measured_[r] - f[r].a) / sigma_[r];
         for (int i = first; i < std::min(n, first + kJetWidth); ++i) {
           jacobian[r * n + i] = -f[r].v[i - first] / sigma_[r];
@@ -333,9 +329,8 @@ bool PrepareRecord(const Recording& recording, const ModelSetup& setup,
                    const ModelParameters<double>& base, const SimulationOptions& simulation,
                    const FeatureOptions& features, CalibrationRecord* out, std::string* error) {
   if (!(recording.rpm > 0)) {
-    return Fail("record " + recording.record + " (" + recording.source +
-                    "): the shaft speed is unknown; give it (--rpm or the record's rpm)",
-                error);
+    return Fail(error, "record " + recording.record + " (" + recording.source +
+                    "): the shaft speed is unknown; give it (--rpm or the record's rpm)");
   }
   CalibrationRecord r;
   r.name = recording.record;
@@ -468,9 +463,8 @@ bool CheckStart(const Problem& problem, const std::vector<CalibrationRecord>& re
     std::vector<double> res(problem.evaluators()[r]->num_residuals());
     std::string why;
     if (!problem.evaluators()[r]->Evaluate(z0.data(), res.data(), nullptr, &why)) {
-      return Fail("calibration: the model cannot be evaluated at the initial values on record " +
-                      records[r].name + ": " + why,
-                  error);
+      return Fail(error, "calibration: the model cannot be evaluated at the initial values on record " +
+                      records[r].name + ": " + why);
     }
   }
   problem.Cost(z0, cost);
@@ -821,8 +815,8 @@ bool Calibrate(const std::vector<CalibrationRecord>& records,
                const std::vector<FreeParameter>& free, const FeatureOptions& features,
                const SolveOptions& options, CalibrationResult* result, std::string* error) {
   const auto t0 = std::chrono::steady_clock::now();
-  if (records.empty()) return Fail("calibration: no records to fit", error);
-  if (free.empty()) return Fail("calibration: no free parameters", error);
+  if (records.empty()) return Fail(error, "calibration: no records to fit");
+  if (free.empty()) return Fail(error, "calibration: no free parameters");
   if (!CheckParameterSet(free, error)) return false;
   const int n = static_cast<int>(free.size());
   const Problem problem(records, free, features, options);

@@ -8,16 +8,12 @@
 #include <type_traits>
 
 #include "calibrate/features.h"
+#include "base/error.h"
 #include "model/scalar.h"
 #include "signal/quality.h"
 
 namespace bearingcal {
 namespace {
-
-bool Fail(const std::string& message, std::string* error) {
-  if (error != nullptr) *error = message;
-  return false;
-}
 
 std::string Num(double v) {
   std::ostringstream s;
@@ -177,7 +173,7 @@ bool FeatureOptions::IsValid(std::string* error) const {
   } else {
     return true;
   }
-  return Fail(m.str(), error);
+  return Fail(error, m.str());
 }
 
 namespace {
@@ -212,14 +208,13 @@ bool DropBadSegments(const std::string& where, const FeatureOptions& o, Measured
   }
   m.segments = m.segments_total - static_cast<int>(m.rejected_segments.size());
   if (m.segments < 2) {
-    return Fail(where + std::to_string(m.rejected_segments.size()) + " of " +
+    return Fail(error, where + std::to_string(m.rejected_segments.size()) + " of " +
                     std::to_string(m.segments_total) + " segments of " + Num(o.segment_s) +
                     " s hold a dropout or clipping (first: segment " +
                     std::to_string(m.rejected_segments.front().index) + ", " +
                     m.rejected_segments.front().reason +
                     "); a fit needs two clean segments: use a cleaner stretch of the record or "
-                    "shorter calibration.segment_s",
-                error);
+                    "shorter calibration.segment_s");
   }
   if (!m.rejected_segments.empty()) x = std::move(kept);
   return true;
@@ -232,7 +227,7 @@ bool FreezeBand(const std::string& where, const std::vector<double>& x, double f
   MeasuredFeatures& m = *mp;
   std::string method, why;
   double lo = 0, hi = 0;
-  if (!ParseBandSpec(o.band, &method, &lo, &hi, &why)) return Fail(where + why, error);
+  if (!ParseBandSpec(o.band, &method, &lo, &hi, &why)) return Fail(error, where + why);
   bool ok = false;
   if (method == "protrugram") {
     // Demodulation bands lie above the fault harmonics themselves (top_hz) and below the
@@ -249,7 +244,7 @@ bool FreezeBand(const std::string& where, const std::vector<double>& x, double f
   } else {
     ok = FixedBand(lo, hi, m.fs_hz, &m.band, &why);
   }
-  if (!ok) return Fail(where + "band selection: " + why, error);
+  if (!ok) return Fail(error, where + "band selection: " + why);
   m.envelope.band_lo_hz = m.band.lo_hz;
   m.envelope.band_hi_hz = m.band.hi_hz;
   m.envelope.max_frequency_hz = std::min(0.5 * m.fs_hz, top_hz);
@@ -265,7 +260,7 @@ bool TrackAndShape(const std::string& where, const std::vector<double>& x, doubl
   std::string why;
   EnvelopeSpectrum<double> whole;
   if (!ComputeEnvelopeSpectrum(x, m.fs_hz, m.envelope, &whole, &why)) {
-    return Fail(where + "envelope: " + why, error);
+    return Fail(error, where + "envelope: " + why);
   }
   m.tracked_fault_hz = TrackFundamental(whole, fault_hz, o.harmonics, o.slip_tolerance);
   if (o.shape_bands >= 2) {
@@ -296,7 +291,7 @@ bool SegmentStatistics(const std::string& where, const std::vector<double>& x,
                                   x.begin() + static_cast<long>(s + 1) * m.segment_samples);
     if (!SegmentPowers(seg, m.fs_hz, m.envelope, m.shape_edges_hz, o, m.tracked_fault_hz, &p, &fl,
                        &why)) {
-      return Fail(where + "segment " + std::to_string(s) + ": " + why, error);
+      return Fail(error, where + "segment " + std::to_string(s) + ": " + why);
     }
     const std::vector<double> f = PowersToFeatures(p, zeros, o.harmonics);
     EnvelopeSpectrum<double> seg_ses;
@@ -352,20 +347,18 @@ bool MeasureFeatures(const Recording& recording, double fault_hz, const FeatureO
   m.segment_samples = static_cast<int>(std::lround(o.segment_s * recording.fs_hz));
   m.segments_total = static_cast<int>(x.size() / m.segment_samples);
   if (m.segments_total < 2) {
-    return Fail(where + "it holds " + std::to_string(x.size()) + " samples, fewer than two " +
+    return Fail(error, where + "it holds " + std::to_string(x.size()) + " samples, fewer than two " +
                     "segments of calibration.segment_s = " + Num(o.segment_s) +
-                    " s; the spread of the features needs at least two",
-                error);
+                    " s; the spread of the features needs at least two");
   }
   if (!DropBadSegments(where, o, &m, &x, error)) return false;
   const double top_hz = (o.harmonics + 1.0) * fault_hz * (1.0 + o.slip_tolerance);
   if (!(top_hz < 0.4 * recording.fs_hz)) {
-    return Fail(where + "harmonic " + std::to_string(o.harmonics) + " of the " + o.family +
+    return Fail(error, where + "harmonic " + std::to_string(o.harmonics) + " of the " + o.family +
                     " family (" + Num(o.harmonics * fault_hz) + " Hz, with the next harmonic "
                     "and the slip window " + Num(top_hz) + " Hz) is beyond what a " +
                     Num(recording.fs_hz) + " Hz record can show (0.4·fs = " +
-                    Num(0.4 * recording.fs_hz) + " Hz); lower calibration.harmonics",
-                error);
+                    Num(0.4 * recording.fs_hz) + " Hz); lower calibration.harmonics");
   }
   if (!FreezeBand(where, x, m.fs_hz, top_hz, o, &m, error)) return false;
   if (!TrackAndShape(where, x, fault_hz, o, &m, error)) return false;
@@ -379,9 +372,8 @@ bool SimulatedFeatures(const std::vector<T>& x, const MeasuredFeatures& m,
                        const FeatureOptions& options, double fault_hz, std::vector<T>* features,
                        std::string* error) {
   if (static_cast<int>(x.size()) != m.segment_samples) {
-    return Fail("simulated segment has " + std::to_string(x.size()) + " samples, the measured " +
-                    std::to_string(m.segment_samples),
-                error);
+    return Fail(error, "simulated segment has " + std::to_string(x.size()) + " samples, the measured " +
+                    std::to_string(m.segment_samples));
   }
   std::vector<T> p;
   if (!SegmentPowers<T>(x, m.fs_hz, m.envelope, m.shape_edges_hz, options, fault_hz, &p, nullptr,

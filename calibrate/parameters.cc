@@ -2,15 +2,11 @@
 
 #include <sstream>
 
+#include "base/error.h"
 #include "model/scalar.h"
 
 namespace bearingcal {
 namespace {
-
-bool Fail(const std::string& message, std::string* error) {
-  if (error != nullptr) *error = message;
-  return false;
-}
 
 // The model field a parameter sets (two names that share one are exclusive).
 int Field(ParameterId id) {
@@ -81,17 +77,17 @@ bool MakeFreeParameter(const std::string& name, double initial, double lower, do
   if (info == nullptr) {
     m << "unknown parameter '" << name << "'; the calibratable parameters are "
       << ParameterNames();
-    return Fail(m.str(), error);
+    return Fail(error, m.str());
   }
   if (!std::isfinite(lower) || !std::isfinite(upper) || !(lower < upper)) {
     m << name << ": bounds [" << lower << ", " << upper
       << "] must be finite with lower < upper";
-    return Fail(m.str(), error);
+    return Fail(error, m.str());
   }
   if (!std::isfinite(initial) || initial < lower || initial > upper) {
     m << name << ": initial value " << initial << " lies outside its bounds [" << lower << ", "
       << upper << "]; move the initial value or widen the bounds";
-    return Fail(m.str(), error);
+    return Fail(error, m.str());
   }
   FreeParameter p;
   p.id = info->id;
@@ -104,13 +100,13 @@ bool MakeFreeParameter(const std::string& name, double initial, double lower, do
   if (info->must_be_positive && lower < 0.0) {
     m << name << ": lower bound " << lower << " is negative, but " << name
       << " must be ≥ 0 (" << info->unit << ")";
-    return Fail(m.str(), error);
+    return Fail(error, m.str());
   }
   if (info->must_be_positive && lower == 0.0 &&
       (p.id != ParameterId::kFrictionCoefficient && p.id != ParameterId::kContactLossFactor)) {
     m << name << ": lower bound 0 is not allowed; " << name
       << " must be positive (it is solved for on a log scale), e.g. lower: " << 0.1 * initial;
-    return Fail(m.str(), error);
+    return Fail(error, m.str());
   }
   *out = p;
   return true;
@@ -122,12 +118,11 @@ bool CheckParameterSet(const std::vector<FreeParameter>& free, std::string* erro
   for (size_t i = 0; i < free.size(); ++i) {
     for (size_t j = 0; j < i; ++j) {
       if (free[i].id == free[j].id) {
-        return Fail("parameter '" + free[i].name + "' is listed twice", error);
+        return Fail(error, "parameter '" + free[i].name + "' is listed twice");
       }
       if (Field(free[i].id) == Field(free[j].id)) {
-        return Fail("parameters '" + free[j].name + "' and '" + free[i].name +
-                        "' set the same model field; free one of them",
-                    error);
+        return Fail(error, "parameters '" + free[j].name + "' and '" + free[i].name +
+                        "' set the same model field; free one of them");
       }
     }
   }

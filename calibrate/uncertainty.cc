@@ -5,15 +5,11 @@
 #include <cstdio>
 #include <sstream>
 
+#include "base/error.h"
 #include "Eigen/Dense"
 
 namespace bearingcal {
 namespace {
-
-bool Fail(const std::string& message, std::string* error) {
-  if (error != nullptr) *error = message;
-  return false;
-}
 
 std::string Combination(const std::vector<FreeParameter>& free, const Eigen::VectorXd& v) {
   // Sign convention: the largest component positive.
@@ -53,7 +49,7 @@ bool AnalyzeUncertainty(const std::vector<FreeParameter>& free, const std::vecto
   const int m = static_cast<int>(residuals.size());
   if (n == 0 || static_cast<int>(z.size()) != n || static_cast<int>(z0.size()) != n ||
       static_cast<int>(jacobian.size()) != m * n) {
-    return Fail("AnalyzeUncertainty: inconsistent sizes", error);
+    return Fail(error, "AnalyzeUncertainty: inconsistent sizes");
   }
   UncertaintyReport r;
   r.m = m;
@@ -62,7 +58,7 @@ bool AnalyzeUncertainty(const std::vector<FreeParameter>& free, const std::vecto
   for (double v : residuals) r.chi2 += v * v;
   r.reduced_chi2 = r.dof > 0 ? r.chi2 / r.dof : std::numeric_limits<double>::quiet_NaN();
   if (o.scaling == NoiseScaling::kEstimated) {
-    if (r.dof <= 0) return Fail("noise estimated from the residuals needs m > n", error);
+    if (r.dof <= 0) return Fail(error, "noise estimated from the residuals needs m > n");
     r.sigma2_scale = r.chi2 / r.dof;
     r.scaling = "noise estimated from the fit: covariance scaled by 2·cost/(m − n)";
   } else {
@@ -71,7 +67,7 @@ bool AnalyzeUncertainty(const std::vector<FreeParameter>& free, const std::vecto
   const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> J(
       jacobian.data(), m, n);
   for (int i = 0; i < m * n; ++i) {
-    if (!std::isfinite(jacobian[i])) return Fail("the Jacobian holds a non-finite value", error);
+    if (!std::isfinite(jacobian[i])) return Fail(error, "the Jacobian holds a non-finite value");
   }
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(J, Eigen::ComputeThinU | Eigen::ComputeThinV);
   const Eigen::VectorXd S = svd.singularValues();

@@ -15,6 +15,7 @@
 #include <system_error>
 #include <utility>
 
+#include "base/error.h"
 #include "data/file_util.h"
 
 namespace bearingcal {
@@ -22,11 +23,6 @@ namespace {
 
 constexpr size_t kWriteChunkBytes = 1 << 20;
 constexpr size_t kMaxFieldInMessage = 40;
-
-bool Fail(std::string* error, const std::string& message) {
-  if (error != nullptr) *error = message;
-  return false;
-}
 
 std::string Quoted(std::string_view text) { return "'" + std::string(text) + "'"; }
 

@@ -19,6 +19,8 @@
 #include <set>
 #include <vector>
 
+#include "base/error.h"
+
 namespace bearingcal {
 namespace {
 
@@ -28,11 +30,6 @@ constexpr uint32_t kMiCompressed = 15;
 constexpr size_t kMat5HeaderBytes = 128;
 constexpr size_t kMaxMatlabNameLength = 63;  // MATLAB namelengthmax
 constexpr size_t kMaxNamesInMessage = 20;
-
-bool Fail(std::string* error, const std::string& message) {
-  if (error != nullptr) *error = message;
-  return false;
-}
 
 std::string Quoted(const std::string& text) { return "'" + text + "'"; }
 

@@ -15,6 +15,7 @@
 #include <set>
 #include <sstream>
 
+#include "base/error.h"
 #include "data/csv_io.h"
 #include "data/file_util.h"
 #include "data/mat_io.h"
@@ -31,11 +32,6 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kTimeStepTolerance = 1e-3;
 // Largest relative disagreement between a sidecar rate and the time column's rate.
 constexpr double kRateAgreementTolerance = 1e-3;
-
-bool Fail(std::string* error, const std::string& message) {
-  if (error != nullptr) *error = message;
-  return false;
-}
 
 std::string Quoted(const std::string& s) { return "'" + s + "'"; }
 

@@ -8,6 +8,8 @@
 #include <cstring>
 #include <vector>
 
+#include "base/error.h"
+
 namespace bearingcal {
 namespace {
 
@@ -28,11 +30,6 @@ constexpr std::array<uint32_t, 8> kInitialState = {0x6a09e667, 0xbb67ae85, 0x3c6
                                                    0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19};
 
 inline uint32_t RotateRight(uint32_t x, int n) { return (x >> n) | (x << (32 - n)); }
-
-bool Fail(std::string* error, const std::string& message) {
-  if (error != nullptr) *error = message;
-  return false;
-}
 
 }  // namespace
 

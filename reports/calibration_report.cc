@@ -6,6 +6,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "base/error.h"
 #include "data/file_util.h"
 #include "reports/gnuplot.h"
 
@@ -13,11 +14,6 @@ namespace bearingcal {
 namespace {
 
 using nlohmann::json;
-
-bool Fail(const std::string& message, std::string* error) {
-  if (error != nullptr) *error = message;
-  return false;
-}
 
 // A number for a table: NaN/null as "–", otherwise 4 significant digits.
 std::string N(const json& v, int digits = 4) {
@@ -540,8 +536,7 @@ std::string CalibrationHtml(const json& r, const std::map<std::string, std::stri
 bool WriteCalibrationReports(const json& r, const std::string& out_dir, std::string* note,
                              std::string* error) {
   if (!r.contains("parameters") || !r.contains("fit")) {
-    return Fail("the report has no 'parameters' or 'fit': not a bearingcal calibration report",
-                error);
+    return Fail(error, "the report has no 'parameters' or 'fit': not a bearingcal calibration report");
   }
   std::map<std::string, std::string> svgs;
   std::string version;
@@ -551,7 +546,7 @@ bool WriteCalibrationReports(const json& r, const std::string& out_dir, std::str
     for (const auto& [name, script] : CalibrationPlotScripts(r)) {
       const std::string path = out_dir + "/plots/" + name + ".svg";
       std::string why;
-      if (!RenderGnuplot(script, path, &why)) return Fail("plot " + name + ": " + why, error);
+      if (!RenderGnuplot(script, path, &why)) return Fail(error, "plot " + name + ": " + why);
       std::ifstream in(path);
       std::ostringstream text;
       text << in.rdbuf();

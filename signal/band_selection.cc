@@ -14,6 +14,8 @@
 #include <sstream>
 #include <utility>
 
+#include "base/error.h"
+
 namespace bearingcal {
 namespace {
 
@@ -23,11 +25,6 @@ std::string Num(double v) {
   std::ostringstream os;
   os << v;
   return os.str();
-}
-
-bool Fail(std::string* error, const std::string& message) {
-  if (error) *error = message;
-  return false;
 }
 
 // Checks the record and the rate shared by both selectors.

@@ -7,6 +7,8 @@
 #include <sstream>
 #include <vector>
 
+#include "base/error.h"
+
 namespace bearingcal {
 namespace {
 
@@ -660,11 +662,6 @@ void Decide(const SpectrumView& ses, const FaultFrequencySet& f, const AnalysisO
   *out = std::move(d);
 }
 
-bool Fail(const std::string& message, std::string* error) {
-  if (error != nullptr) *error = message;
-  return false;
-}
-
 }  // namespace
 
 const char* FaultForFamily(const std::string& family) {
@@ -687,7 +684,7 @@ bool FaultFrequencySet::IsValid(std::string* error) const {
     if (!(field.value > 0.0) || !std::isfinite(field.value)) {
       std::ostringstream m;
       m << field.name << " = " << field.value << ": must be a positive, finite frequency (Hz)";
-      return Fail(m.str(), error);
+      return Fail(error, m.str());
     }
   }
   return true;
@@ -744,35 +741,35 @@ bool AnalysisOptions::IsValid(std::string* error) const {
   } else {
     return true;
   }
-  return Fail(m.str(), error);
+  return Fail(error, m.str());
 }
 
 bool AnalyzeFaultFrequencies(const SpectrumView& ses, const FaultFrequencySet& f,
                              const AnalysisOptions& options, FaultDiagnosis* out,
                              std::string* error) {
-  if (out == nullptr) return Fail("AnalyzeFaultFrequencies: out is null", error);
+  if (out == nullptr) return Fail(error, "AnalyzeFaultFrequencies: out is null");
   if (!options.IsValid(error)) return false;
   std::ostringstream m;
-  if (ses.amplitude == nullptr) return Fail("ses.amplitude is null", error);
+  if (ses.amplitude == nullptr) return Fail(error, "ses.amplitude is null");
   if (ses.size < kMinSpectrumBins) {
     m << "ses.size = " << ses.size << ": the spectrum needs at least " << kMinSpectrumBins
       << " bins";
-    return Fail(m.str(), error);
+    return Fail(error, m.str());
   }
   if (!(ses.resolution_hz > 0.0) || !std::isfinite(ses.resolution_hz)) {
     m << "ses.resolution_hz = " << ses.resolution_hz << ": must be positive and finite (Hz/bin)";
-    return Fail(m.str(), error);
+    return Fail(error, m.str());
   }
   for (size_t k = 0; k < ses.size; ++k) {
     const double v = ses.amplitude[k];
     if (!std::isfinite(v)) {
       m << "ses.amplitude[" << k << "] = " << v << ": amplitudes must be finite";
-      return Fail(m.str(), error);
+      return Fail(error, m.str());
     }
     if (v < 0.0) {
       m << "ses.amplitude[" << k << "] = " << v
         << " is negative: SES amplitudes are magnitudes (≥ 0)";
-      return Fail(m.str(), error);
+      return Fail(error, m.str());
     }
   }
   if (!f.IsValid(error)) return false;
@@ -788,14 +785,14 @@ bool AnalyzeFaultFrequencies(const SpectrumView& ses, const FaultFrequencySet& f
     if (!(fund.hz < end_hz)) {
       m << fund.name << " = " << fund.hz << " Hz is not below the spectrum's end " << end_hz
         << " Hz ((ses.size − 1)·ses.resolution_hz)";
-      return Fail(m.str(), error);
+      return Fail(error, m.str());
     }
   }
   if (ses.resolution_hz > 0.25 * f.ftf_hz) {
     m << "ses.resolution_hz = " << ses.resolution_hz
       << " Hz is too coarse: cage-rate sidebands need at most f.ftf_hz/4 = " << 0.25 * f.ftf_hz
       << " Hz";
-    return Fail(m.str(), error);
+    return Fail(error, m.str());
   }
   Decide(ses, f, options, out);
   return true;
