@@ -12,6 +12,7 @@
 #include <sstream>
 
 #include "base/error.h"
+#include "glog/logging.h"
 #include "calibrate/features.h"
 #include "calibrate/parallel.h"
 #include "ceres/ceres.h"
@@ -121,6 +122,8 @@ class RecordEvaluator {
   // residuals = (measured − simulated)/σ; jacobian row-major (residuals × parameters) in z.
   // A failure is logged (if there is a log) with its message.
   bool Evaluate(const double* z, double* residuals, double* jacobian, std::string* error) const {
+    CHECK(z != nullptr);
+    CHECK(residuals != nullptr);
     std::string why;
     const bool ok = EvaluateUnlogged(z, residuals, jacobian, &why);
     if (!ok && log_) log_->Add(why);
@@ -824,12 +827,15 @@ bool Calibrate(const std::vector<CalibrationRecord>& records,
 
   std::vector<double> z0(n);
   for (int i = 0; i < n; ++i) z0[i] = free[i].ToSolver(free[i].initial);
+  CHECK_EQ(problem.evaluators().size(), records.size());
   if (!CheckStart(problem, records, z0, &out.cost_initial, error)) return false;
   ScanResonatorStart(problem, records, free, options, &z0, &out);
   const std::vector<std::vector<double>> starts = LatinHypercubeStarts(free, options);
   const std::vector<std::vector<double>> seeds =
       MultiStart(problem, free, starts, z0, options, &out);
+  CHECK(!seeds.empty());  // z0 is always the first seed
   const Fit best = Refine(problem, seeds, options, &out);
+  CHECK_EQ(best.z.size(), free.size());
   AnalyzeOptimum(problem, free, best.z, z0, options, &out);
   if (options.bootstrap > 0) SegmentBootstrap(records, free, features, options, best.z, &out);
   for (const std::string& name : options.profile) {

@@ -3,6 +3,7 @@
 #include <sstream>
 
 #include "base/error.h"
+#include "glog/logging.h"
 #include "model/scalar.h"
 
 namespace bearingcal {
@@ -176,6 +177,10 @@ void ApplyParameters(const std::vector<FreeParameter>& free, const T* values,
                      const ModelParameters<double>& base, double contact_stiffness_base,
                      ModelParameters<T>* out, T* sensor_gain) {
   using std::sqrt;
+  // Invariants of the callers (a bug, not bad input): values for every free parameter, outputs.
+  CHECK(values != nullptr || free.empty());
+  CHECK(out != nullptr);
+  CHECK(sensor_gain != nullptr);
   *out = base.Cast<T>();
   *sensor_gain = T(1.0);
   // Mass first: the frequency and damping ratio are converted with the final m_r and k_r.
