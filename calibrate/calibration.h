@@ -132,7 +132,8 @@ struct CalibrationRecord {
 };
 
 // Analyses `recording` (MeasureFeatures) and sets the model up at its operating point: speed and
-// rate from the recording, slip jitter off, duration segment_s. `setup`, `base`, `simulation`
+// rate from the recording, the run config's slip jitter,
+// duration segment_s. `setup`, `base`, `simulation`
 // come from the run config; contact_stiffness_base is the K_b a contact_stiffness_scale
 // multiplies (the config's). Fails with a message if the recording has no speed, or
 // MeasureFeatures fails.
