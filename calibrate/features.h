@@ -3,22 +3,83 @@
 // wrong harmonic, bin or level) cancels in every twin fit and only a test against closed forms
 // catches it (tests/features_test.cc).
 //
-// The public entry points, FeatureOptions, MeasuredFeatures, MeasureFeatures and
-// SimulatedFeatures, are declared in calibrate/calibration.h (included here); what follows are the
-// steps they are made of. Definitions and the explicit instantiations for double and
-// Jet are in features.cc.
+// The public entry points are FeatureOptions, MeasuredFeatures, MeasureFeatures and
+// SimulatedFeatures; the namespace `features` holds the steps they are made of. Definitions and the
+// explicit instantiations for double and Jet are in features.cc.
 #ifndef BEARINGCAL_CALIBRATE_FEATURES_H_
 #define BEARINGCAL_CALIBRATE_FEATURES_H_
 
 #include <string>
 #include <vector>
 
-#include "calibrate/calibration.h"
 #include "ceres/jet_fwd.h"
-#include "signal/envelope.h"
+#include "data/recording.h"
 #include "model/scalar.h"
+#include "signal/band_selection.h"
+#include "signal/envelope.h"
 
 namespace bearingcal {
+
+struct FeatureOptions {
+  std::string family = "bpfo";  // "bpfo", "bpfi", "bsf2"
+  int harmonics = 5;            // K
+  std::string band = "protrugram";  // "protrugram", "kurtogram" or "LO:HI"
+  double segment_s = 1.0;
+  int shape_bands = 8;          // J; 0: no shape residuals
+  double line_half_width_bins = 2.0;
+  double floor_db = 0.25;
+  double slip_tolerance = 0.02;
+  bool IsValid(std::string* error) const;
+};
+
+// Features of one measured record.
+struct MeasuredFeatures {
+  std::string record;
+  std::string source, sha256;  // the file and its SHA-256
+  double fs_hz = 0, rpm = 0;
+  BandSelection band;
+  EnvelopeOptions envelope;       // the frozen band and options, for measured and simulated
+  int segment_samples = 0;
+  int segments = 0;
+  double nominal_fault_hz = 0;    // the family's fundamental from the geometry at rpm
+  double tracked_fault_hz = 0;    // as found on the record
+  std::vector<double> line_db, line_sigma_db;    // K
+  std::vector<double> shape_db, shape_sigma_db;  // J
+  std::vector<double> shape_edges_hz;            // 2J: lo, hi of each sub-band
+  // Mean SES floor power under each feature's line window: added to the simulated (noise-free)
+  // powers, so that measured and simulated features both read line + floor.
+  std::vector<double> floor_power;               // K + J
+  // The SES of the band averaged over the segments (amplitudes, (m/s²)²), bins up to the
+  // envelope's max_frequency_hz: what the report plots against the simulated ones.
+  std::vector<double> ses_frequency_hz, ses_mean;
+  // Every segment's features (S × (K + J)), for the segment bootstrap.
+  std::vector<std::vector<double>> segment_features;
+  // Segments left out because they hold a dropout or clipping (signal/quality.h): the band, the
+  // tracked fundamental and every feature are taken on the others. `segments` counts the kept.
+  struct RejectedSegment {
+    int index = 0;             // 0-based, of segments_total
+    double start_s = 0, end_s = 0;
+    std::string reason;        // "dropout at 3.2010–3.2510 s", …
+  };
+  int segments_total = 0;
+  std::vector<RejectedSegment> rejected_segments;
+  // The duration of the whole record in its file, s, when only its start was read (0: unknown).
+  double record_total_s = 0;
+};
+
+// Analyses a measured record (samples converted to m/s²). `fault_hz` is the family's nominal
+// fundamental at the record's speed. Fails with a message if the record is shorter than two
+// segments, the band cannot be chosen, or the family's lines are not found on the record.
+bool MeasureFeatures(const Recording& recording, double fault_hz, const FeatureOptions& options,
+                     MeasuredFeatures* out, std::string* error);
+
+// The features (line levels then shape) of a simulated segment `x` (m/s², the record's rate)
+// whose fault fundamental is `fault_hz`, in the frozen band of `m`. T = double or Jet (model/scalar.h).
+template <typename T>
+bool SimulatedFeatures(const std::vector<T>& x, const MeasuredFeatures& m,
+                       const FeatureOptions& options, double fault_hz, std::vector<T>* features,
+                       std::string* error);
+
 namespace features {
 
 // (m/s²)²: added before log10 so that an empty band reads a finite level.
