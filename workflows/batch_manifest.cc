@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "base/strings.h"
 #include "data/file_util.h"
 #include "data/yaml_config.h"
 
@@ -64,12 +65,6 @@ bool SafeName(const std::string& name) {
     }
   }
   return true;
-}
-
-std::string Join(const std::vector<std::string>& v, const std::string& sep) {
-  std::string s;
-  for (const std::string& x : v) s += (s.empty() ? "" : sep) + x;
-  return s;
 }
 
 }  // namespace
