@@ -290,6 +290,33 @@ TEST_F(CliTest, FrequenciesBadInput) {
 // ---------------------------------------------------------------------------------------------
 // simulate.
 
+// `bearingcal study` for a vibration study: its flags into the study's options (the speeds and
+// loads as lists, the friction, the band), and each wrong flag refused with exit 2, naming it.
+TEST_F(CliTest, StudyDispatchesAndValidatesTheFlags) {
+  const std::string base = " --config=" + Quote(Config("runs/cwru_198_outer_014.yaml")) +
+                           " --duration_s=0.5 --nosvg --out_dir=" + Quote((root_ / "study").string());
+  RunResult r = Run("study --name=bpfo_vs_speed" + base + " --rpms='1800, 2400' --loads_n=500");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(HasText(r.out, "wrote " + (root_ / "study").string() + "/bpfo_vs_speed.csv"));
+  EXPECT_TRUE(HasText(Run("study --help").out, "--friction (")) << "the flag is listed";
+  const auto fails = [&](const std::string& args, const std::string& text) {
+    const RunResult f = Run("study " + args);
+    EXPECT_EQ(f.exit_code, 2) << args << "\n" << f.err;
+    EXPECT_TRUE(HasText(f.err, text)) << args;
+  };
+  fails("--name=bpfo_vs_speed" + base + " --rpms=1800,fast --loads_n=500", "--rpms");
+  fails("--name=bpfo_vs_speed" + base + " --rpms=1800 --loads_n=,", "--loads_n");
+  fails("--name=bpfo_vs_speed" + base + " --rpms=1800 --band=protrugram", "--band=LO:HI");
+  fails("--name=bpfo_vs_speed" + base + " --rpms=1800 --friction=0", "friction_coefficient");
+  fails("--name=bpfo_vs_speed" + base + " --rpms=1800 --bearing=" +
+            Quote(Config("bearings/skf6205.yaml")),
+        "--config=FILE");
+  fails("--name=nope" + base, "friction_vs_load");  // the list holds every study
+  fails("--name=film_vs_load --nosvg --out_dir=" + Quote((root_ / "film").string()) +
+            " --config=" + Quote(Config("runs/cwru_198_outer_014.yaml")),
+        "apply to the vibration studies");
+}
+
 TEST_F(CliTest, SimulateToCsvWithJsonSummary) {
   const RunResult r = Run("simulate --config=" + Quote(Config("runs/cwru_131_outer_007.yaml")) +
                           " --duration_s=0.2 --out=sim.csv --json=sim.json");

@@ -33,7 +33,6 @@
 #include <string>
 #include <vector>
 
-#include "app/commands.h"
 #include "workflows/run_config.h"
 #include "gtest/gtest.h"
 #include "reports/gnuplot.h"
@@ -377,47 +376,6 @@ TEST_F(VibrationStudiesTest, UnwritableDirectoryIsAWriteFailure) {
                                  &failure));
   EXPECT_EQ(failure, StudyFailure::kWriteFailure);
   EXPECT_NE(error.find("/proc/x"), std::string::npos) << error;
-}
-
-// The `study` subcommand's dispatch (app/commands.h).
-TEST_F(VibrationStudiesTest, RunStudyDispatchesAndValidatesTheFlags) {
-  EXPECT_EQ(StudyArgs().friction, kDefaultStudyFrictionCoefficient);
-  std::ostringstream out, err;
-  StudyArgs args("bpfo_vs_speed", Out(), "", false);
-  args.config = BaseConfig();
-  args.duration_s = 0.5;
-  args.rpms = "1800, 2400";
-  args.loads_n = "500";
-  EXPECT_EQ(RunStudy(args, out, err), kExitOk) << err.str();
-  EXPECT_NE(out.str().find("wrote " + Out() + "/bpfo_vs_speed.csv"), std::string::npos);
-
-  auto fails = [&](StudyArgs a, int code, const std::string& text) {
-    std::ostringstream o, e;
-    EXPECT_EQ(RunStudy(a, o, e), code) << e.str();
-    EXPECT_NE(e.str().find(text), std::string::npos) << e.str();
-  };
-  StudyArgs bad = args;
-  bad.rpms = "1800,fast";
-  fails(bad, kExitBadInput, "--rpms");
-  bad = args;
-  bad.loads_n = "";
-  bad.loads_n = ",";
-  fails(bad, kExitBadInput, "--loads_n");
-  bad = args;
-  bad.band = "protrugram";
-  fails(bad, kExitBadInput, "--band=LO:HI");
-  bad = args;
-  bad.friction = 0.0;
-  fails(bad, kExitBadInput, "friction_coefficient");
-  bad = args;
-  bad.bearing = "configs/bearings/skf6205.yaml";
-  fails(bad, kExitBadInput, "--config=FILE");
-  bad = args;
-  bad.name = "nope";
-  fails(bad, kExitBadInput, "friction_vs_load");  // the list holds every study
-  StudyArgs model("film_vs_load", Out(), "", false);
-  model.config = BaseConfig();
-  fails(model, kExitBadInput, "apply to the vibration studies");
 }
 
 }  // namespace
