@@ -55,8 +55,8 @@ struct SimulateArgs {
 };
 int RunSimulate(const SimulateArgs& args, std::ostream& out, std::ostream& err);
 
-// `bearingcal study`: the model studies (app/studies.h) and the vibration studies
-// (app/vibration_studies.h). Fields after `plot` apply to the vibration studies only; left at
+// `bearingcal study`: the model studies (studies/studies.h) and the vibration studies
+// (studies/vibration_studies.h). Fields after `plot` apply to the vibration studies only; left at
 // their defaults they give the paper's conditions, and set for a model study they are an error.
 struct StudyArgs {
   // The model-study fields; the vibration-study fields are then set by name (s.config = …).

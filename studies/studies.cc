@@ -523,7 +523,7 @@ std::string Summary(const StudyDefinition& def, const ModelStudyOptions& o,
   for (const std::string& f : files) s << "* `" << f << "`\n";
   s << "\nRegenerate: `bearingcal study --name=" << def.name
     << " --out_dir=DIR`. Load axis = "
-       "ball load Q per contact; the CSV columns are described in app/studies.h.\n";
+       "ball load Q per contact; the CSV columns are described in studies/studies.h.\n";
   return s.str();
 }
 

@@ -112,7 +112,7 @@ struct StudyOutput {
 bool RunModelStudy(const std::string& name, const ModelStudyOptions& options,
                    const std::string& out_dir, StudyOutput* output, std::string* error);
 
-// --- Shared by the study families (this file's model studies and app/vibration_studies.h) -------
+// --- Shared by the study families (this file's model studies and studies/vibration_studies.h) -------
 
 // Before computing anything: with `plot`, that gnuplot can be run (else the message says to
 // `apt-get install gnuplot-nox` or to turn plotting off); that out_dir is non-empty and exists or

@@ -569,7 +569,7 @@ std::string Summary(const StudyDefinition& def, const VibrationStudyOptions& o, 
       }
       s << " the tangential force is horizontal at the defect and the sensor vertical: friction "
            "only tilts the load zone (an O(μ²) loss of load at the defect) and acts through the "
-           "small asymmetry of the passage (app/vibration_studies.h).\n";
+           "small asymmetry of the passage (studies/vibration_studies.h).\n";
     }
   }
   s << "\n";
@@ -782,7 +782,7 @@ std::string Summary(const StudyDefinition& def, const VibrationStudyOptions& o, 
   s << "\n## Files\n\n";
   for (const std::string& f : files) s << "* `" << f << "`\n";
   s << "\nRegenerate: `bearingcal study --name=" << def.name
-    << " --out_dir=DIR`; the CSV columns are described in app/vibration_studies.h.\n";
+    << " --out_dir=DIR`; the CSV columns are described in studies/vibration_studies.h.\n";
   return s.str();
 }
 

@@ -63,7 +63,7 @@
 //     −0.023 dB at μ = 0.05: friction lowers the lines, by a fraction of a per cent.
 //
 // Files, in out_dir (created if needed): <name>.csv, <name>.svg (if options.plot), <name>.md,
-// staged and renamed only when all are written (StagedStudyFiles, app/studies.h). The CSV has one
+// staged and renamed only when all are written (StagedStudyFiles, studies/studies.h). The CSV has one
 // header line and one row per condition, in grid order (series, then axis); columns:
 //   study, series, rpm, bearing_load_n, shaft_force_n, friction_coefficient, bpfo_hz,
 //   h<k>_hz, h<k>_amplitude_m_s2, h<k>_db (k = 1 … harmonics; found frequency, envelope amplitude,

@@ -1,4 +1,4 @@
-// The paper's film and stiffness studies (app/studies.h) and the gnuplot renderer
+// The paper's film and stiffness studies (studies/studies.h) and the gnuplot renderer
 // (reports/gnuplot.h). Each study runs into a fresh temporary directory; the CSV is parsed back and
 // its numbers are checked against docs/model.md §3 (6205, f = 0.52, u = 3 m/s,
 // η₀ = 0.05 Pa·s, α_p = 2.2e-8 m²/N, h_min) and against the power laws of Hamrock–Dowson and Hertz.

@@ -1,4 +1,4 @@
-// The seed paper's vibration studies (app/vibration_studies.h) at reduced size (1 s per condition,
+// The seed paper's vibration studies (studies/vibration_studies.h) at reduced size (1 s per condition,
 // few conditions), checked against what the model's own equations predict:
 //
 //  * Speed. The resonator rings down after each impact with envelope A e^{−t/τ}, τ = 2 m_r / c_r
