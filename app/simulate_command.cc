@@ -1,16 +1,9 @@
 // `bearingcal simulate`: a run config simulated, the signal written as CSV or .mat.
 #include "app/commands.h"
 
-#include <unistd.h>
-
 #include <algorithm>
-#include <cerrno>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
-#include <cstring>
-#include <filesystem>
 #include <iomanip>
 #include <sstream>
 #include <vector>
@@ -22,13 +15,6 @@
 #include "model/bearing.h"
 #include "model/simulator.h"
 #include "nlohmann/json.hpp"
-#include "reports/diagnosis_report.h"
-#include "reports/gnuplot.h"
-#include "signal/band_selection.h"
-#include "signal/spectrum.h"
-#include "studies/studies.h"
-#include "studies/vibration_studies.h"
-#include "workflows/diagnosis.h"
 #include "workflows/run_config.h"
 
 #ifndef BEARINGCAL_VERSION

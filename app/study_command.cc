@@ -1,39 +1,14 @@
 // `bearingcal study`: the model and vibration studies of studies/.
 #include "app/commands.h"
 
-#include <unistd.h>
-
-#include <algorithm>
-#include <cerrno>
-#include <chrono>
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
-#include <cstring>
-#include <filesystem>
-#include <iomanip>
-#include <sstream>
 #include <vector>
 
-#include "data/csv_io.h"
 #include "data/file_util.h"
-#include "data/mat_io.h"
-#include "data/recording.h"
-#include "model/bearing.h"
-#include "model/simulator.h"
-#include "nlohmann/json.hpp"
-#include "reports/diagnosis_report.h"
-#include "reports/gnuplot.h"
 #include "signal/band_selection.h"
-#include "signal/spectrum.h"
 #include "studies/studies.h"
 #include "studies/vibration_studies.h"
-#include "workflows/diagnosis.h"
 #include "workflows/run_config.h"
-
-#ifndef BEARINGCAL_VERSION
-#define BEARINGCAL_VERSION "dev"
-#endif
 
 namespace bearingcal {
 
