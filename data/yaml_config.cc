@@ -628,6 +628,7 @@ bool CheckYamlText(const std::string& text, const std::string& path, std::string
   bool line_start = true;
   int indent = 0, block_indent = -1;
   size_t last_significant = std::string::npos;
+  bool content_before_line = false;  // a significant character on an earlier line
   const auto fail = [&](const std::string& what) {
     *error = path + ":" + std::to_string(line) + ":" + std::to_string(column) + ": " + what;
     return false;
@@ -673,6 +674,7 @@ bool CheckYamlText(const std::string& text, const std::string& path, std::string
           block_indent = indent;
         }
       }
+      content_before_line = content_before_line || last_significant != std::string::npos;
       comment = false;
       if (quote == '\'') quote = 0;  // a plain single-quoted scalar does not span lines here
       line_start = true;
@@ -695,6 +697,27 @@ bool CheckYamlText(const std::string& text, const std::string& path, std::string
         return fail("a line cannot begin with ',', not even inside a quoted text that spans "
                     "lines (a '\"' inside a plain value also reads as one here); move the ',' "
                     "to the end of the line above, or remove the stray quote");
+      }
+      // ... and on one after only a tag or an anchor on its line ("o\n#\n!," and "o\n#\n&a,"
+      // hang it: the third campaign's find), the same ',' with node properties before it.
+      // (A document whose first token is so is refused below, with its own message.)
+      if (c == ',' && depth == 0 && column > indent + 1 && content_before_line) {
+        const size_t line_begin = i - static_cast<size_t>(column - 1) + static_cast<size_t>(indent);
+        bool properties_only = true;
+        bool at_token = true;
+        for (size_t k = line_begin; k < i && properties_only; ++k) {
+          const char d = text[k];
+          if (d == ' ' || d == '\t') {
+            at_token = true;
+          } else if (at_token) {
+            properties_only = d == '!' || d == '&';
+            at_token = false;
+          }
+        }
+        if (properties_only) {
+          return fail("a line cannot begin with a tag or anchor followed by ',' (e.g. '!t,' or "
+                      "'&a,'); write the value after it, or quote the text");
+        }
       }
       if (c != ' ' && c != '\t' && c != '\r') last_significant = i;
       if (quote != 0) {

@@ -275,6 +275,17 @@ TEST_F(YamlConfigTest, ControlCharactersNonUtf8AndDeepNestingAreRefused) {
         << error;
   }
   EXPECT_NE(error.find("q.yaml:2:1:"), std::string::npos) << error;
+  // ... and after only a tag or anchor on its line (the third campaign's find "o\n#\n!,").
+  for (const char* text : {"o\n#\n!,", "o\n#\n&a,", "o\n#\n!t ,", "o\n#\n!!str &x ,",
+                           "a: 1\n  !, b\n"}) {
+    EXPECT_FALSE(YamlMap::LoadString(text, "p.yaml", &m, &error)) << text;
+    EXPECT_NE(error.find("a line cannot begin with a tag or anchor followed by ','"),
+              std::string::npos)
+        << text << ": " << error;
+  }
+  EXPECT_NE(error.find("p.yaml:2:4:"), std::string::npos) << error;
+  // A tag or anchor with its value before the ',' is not refused by this rule.
+  ASSERT_TRUE(YamlMap::LoadString("a: !!str x, y\nb: &n 1, 2\n", "p.yaml", &m, &error)) << error;
   // A ',' inside a quoted text on one line, or after the line's start, is text.
   ASSERT_TRUE(YamlMap::LoadString("a: \"x, y\"\nb: \"p\n  q, r\"\n", "q.yaml", &m, &error))
       << error;
