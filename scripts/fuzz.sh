@@ -29,7 +29,8 @@
 #     -ignore_crashes=1 -ignore_timeouts=1 -ignore_ooms=1): a finding ends only the child process
 #     that hit it, and fuzzing goes on, under the same limits as CI (step 3) and nice'd (FUZZ_NICE,
 #     default 10); inputs slower than FUZZ_SLOW (default 1) seconds are kept too (slow-unit-*);
-#   * works in FUZZ_CAMPAIGN_DIR (default FUZZ_BUILD_DIR/campaign): <target>/corpus starts from the
+#   * works in FUZZ_CAMPAIGN_DIR (default FUZZ_BUILD_DIR/campaign; give each of several campaigns
+#     run side by side its own, and FUZZ_CAMPAIGN_REPORT a shared report): <target>/corpus starts from the
 #     seeds, the regression inputs and the previous campaign's minimised corpus;
 #   * collects every finding in FUZZ_CAMPAIGN_DIR/findings/ (<target>-crash-*, -leak-*,
 #     -timeout-*, -oom-*, -slow-unit-*) and reruns each on its own to say what it does;
