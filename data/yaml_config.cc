@@ -778,6 +778,30 @@ bool CheckYamlText(const std::string& text, const std::string& path, std::string
                                   "cannot begin with ") +
                       (rest[first] == '&' ? "an anchor (&)" : "a tag (!)"));
         }
+        // Nor with a quoted text followed by ',' ('","," and '"a",' hang it: the confirmation
+        // campaign's find); the quoted text may span lines.
+        if (rest[first] == '"' || rest[first] == '\'') {
+          const char q = rest[first];
+          size_t k = begin + first + 1;
+          while (k < text.size()) {
+            if (q == '"' && text[k] == '\\') {
+              k += 2;
+            } else if (text[k] == q && q == '\'' && k + 1 < text.size() && text[k + 1] == '\'') {
+              k += 2;
+            } else if (text[k] == q) {
+              break;
+            } else {
+              ++k;
+            }
+          }
+          size_t after = k + 1;
+          while (after < text.size() && (text[after] == ' ' || text[after] == '\t')) ++after;
+          if (k < text.size() && after < text.size() && text[after] == ',') {
+            column = static_cast<int>(first) + 1;
+            return fail("a YAML document cannot begin with a quoted text followed by ','; a "
+                        "config's top level is a mapping of 'key: value' lines");
+          }
+        }
         at_start = false;
       }
     }

@@ -275,6 +275,16 @@ TEST_F(YamlConfigTest, ControlCharactersNonUtf8AndDeepNestingAreRefused) {
         << error;
   }
   EXPECT_NE(error.find("q.yaml:2:1:"), std::string::npos) << error;
+  // ... nor with a quoted text followed by ',' (the confirmation campaign's find '",",').
+  for (const char* text : {"\",\",", "\"a\",", "'a',", "\"a\" ,", "# c\n\"a\",", "\"a\n b\",",
+                           "\"a\\\"b\",", "'a''b',"}) {
+    EXPECT_FALSE(YamlMap::LoadString(text, "d.yaml", &m, &error)) << text;
+    EXPECT_NE(error.find("a YAML document cannot begin with a quoted text followed by ','"),
+              std::string::npos)
+        << text << ": " << error;
+  }
+  // A quoted key is not refused by this rule.
+  ASSERT_TRUE(YamlMap::LoadString("\"a\": 1\nb: 2\n", "d.yaml", &m, &error)) << error;
   // ... and after only a tag or anchor on its line (the third campaign's find "o\n#\n!,").
   for (const char* text : {"o\n#\n!,", "o\n#\n&a,", "o\n#\n!t ,", "o\n#\n!!str &x ,",
                            "a: 1\n  !, b\n"}) {
