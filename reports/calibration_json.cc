@@ -1,9 +1,7 @@
 #include "reports/calibration_json.h"
 
 #include <cmath>
-#include <fstream>
 #include <limits>
-#include <sstream>
 #include <string>
 
 #ifndef BEARINGCAL_VERSION
@@ -129,12 +127,7 @@ json CalibrationReportJson(const CalibrationConfig& config,
   json report = {
       {"tool_version", BEARINGCAL_VERSION},
       {"config", config.path},
-      {"config_text", [&] {
-         std::ifstream in(config.path);
-         std::ostringstream text;
-         text << in.rdbuf();
-         return text.str();
-       }()},
+      {"config_text", config.text},
       {"model_config", config.model.path},
       {"parameters", params},
       {"fit",

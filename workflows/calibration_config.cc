@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <limits>
 #include <sstream>
 
@@ -216,6 +217,14 @@ bool LoadCalibrationConfig(const std::string& path, CalibrationConfig* config, s
   config->path = path;
   YamlMap top;
   if (!YamlMap::LoadFile(path, &top, error)) return false;
+  {
+    // The text the report keeps, read once here (LoadFile has checked that it is a readable
+    // regular file of at most kMaxConfigBytes).
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream text;
+    text << in.rdbuf();
+    config->text = text.str();
+  }
   ConfigErrors errors;
   ReadModel(top, path, config, errors);
   ReadRecords(top, "records", &config->records, errors);

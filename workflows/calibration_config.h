@@ -65,6 +65,7 @@ struct TwinSpec {
 
 struct CalibrationConfig {
   std::string path;
+  std::string text;  // the file's bytes as loaded (report.json keeps them as config_text)
   RunConfig model;
   std::vector<RecordSpec> records;
   std::vector<RecordSpec> validation_records;  // predicted with the fit, not fitted
