@@ -7,10 +7,11 @@ add_library(bearingcal_app_lib
   simulate_command.cc
   diagnose_command.cc
   study_command.cc
-  batch.cc
+  batch_command.cc
 )
 add_library(bearingcal::app_lib ALIAS bearingcal_app_lib)
 target_include_directories(bearingcal_app_lib PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
+target_link_libraries(bearingcal_app_lib PRIVATE gflags)
 target_link_libraries(bearingcal_app_lib PUBLIC bearingcal::model bearingcal::data bearingcal::signal bearingcal::calibrate
                       bearingcal::workflows bearingcal::reports bearingcal::studies
                       nlohmann_json::nlohmann_json)

@@ -7,15 +7,13 @@
 #include <limits>
 #include <sstream>
 
-#include "app/batch.h"
 #include "app/commands.h"
 #include "data/file_util.h"
 #include "data/recording.h"
-#include "data/yaml_config.h"
-#include "model/bearing.h"
 #include "reports/calibration_json.h"
 #include "reports/calibration_text.h"
 #include "reports/calibration_report.h"
+#include "workflows/config_check.h"
 
 namespace bearingcal {
 namespace {
@@ -109,49 +107,35 @@ int RunTwin(const CalibrateArgs& args, std::ostream& out, std::ostream& err) {
 
 int RunCheck(const std::string& config, std::ostream& out, std::ostream& err) {
   if (config.empty()) return Fail(err, kExitBadInput, "check: --config=FILE is required");
-  YamlMap top;
+  ConfigCheck c;
   std::string error;
-  if (!YamlMap::LoadFile(config, &top, &error)) return Fail(err, kExitBadInput, error);
-  // A bearing file names its balls, a rig file its shaft (and neither names a bearing or rig).
-  if (top.Has("balls") && !top.Has("bearing")) {
-    BearingGeometry g;
-    if (!LoadBearingFile(config, &g, &error)) return Fail(err, kExitBadInput, error);
-    out << config << ": a valid bearing file (" << g.name << ", " << g.num_balls << " balls)\n";
-    return kExitOk;
-  }
-  if (top.Has("shaft") && !top.Has("rig")) {
-    RunConfig rig;
-    if (!LoadRigFile(config, &rig, &error)) return Fail(err, kExitBadInput, error);
-    out << config << ": a valid rig file" << (rig.rig_name.empty() ? "" : " (" + rig.rig_name + ")")
-        << "\n";
-    return kExitOk;
-  }
-  if (top.Has("items")) {
-    BatchManifest manifest;
-    if (!LoadBatchManifest(config, &manifest, &error)) return Fail(err, kExitBadInput, error);
-    std::map<std::string, int> kinds;
-    for (const BatchItem& item : manifest.items) ++kinds[item.kind];
-    out << config << ": a valid batch manifest (" << manifest.items.size() << " items:";
-    bool first = true;
-    for (const auto& [kind, n] : kinds) {
-      out << (first ? " " : ", ") << n << " " << kind;
-      first = false;
+  if (!CheckConfigFile(config, &c, &error)) return Fail(err, kExitBadInput, error);
+  out << config << ": a valid ";
+  switch (c.kind) {
+    case ConfigKind::kBearing:
+      out << "bearing file (" << c.name << ", " << c.balls << " balls)\n";
+      break;
+    case ConfigKind::kRig:
+      out << "rig file" << (c.name.empty() ? "" : " (" + c.name + ")") << "\n";
+      break;
+    case ConfigKind::kBatchManifest: {
+      out << "batch manifest (" << c.items << " items:";
+      const char* separator = " ";
+      for (const auto& [kind, n] : c.item_kinds) {
+        out << separator << n << " " << kind;
+        separator = ", ";
+      }
+      out << ")\n";
+      break;
     }
-    out << ")\n";
-    return kExitOk;
+    case ConfigKind::kCalibration:
+      out << "calibration config (" << c.free_parameters << " free parameters, " << c.records
+          << " records" << (c.twin ? ", a twin section" : "") << ")\n";
+      break;
+    case ConfigKind::kRun:
+      out << "run config (" << c.name << ", " << c.rpm << " rpm)\n";
+      break;
   }
-  if (top.Has("model")) {
-    CalibrationConfig c;
-    if (!LoadCalibrationConfig(config, &c, &error)) return Fail(err, kExitBadInput, error);
-    out << config << ": a valid calibration config (" << c.parameters.size()
-        << " free parameters, " << c.records.size() << " records"
-        << (c.twin.present ? ", a twin section" : "") << ")\n";
-    return kExitOk;
-  }
-  RunConfig run;
-  if (!LoadRunConfig(config, &run, &error)) return Fail(err, kExitBadInput, error);
-  out << config << ": a valid run config (" << run.setup.geometry.name << ", "
-      << run.setup.shaft_rpm << " rpm)\n";
   return kExitOk;
 }
 

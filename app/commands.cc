@@ -3,6 +3,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -13,6 +14,8 @@
 #include <iomanip>
 #include <sstream>
 #include <vector>
+
+#include <gflags/gflags.h>
 
 #include "workflows/run_config.h"
 #include "reports/diagnosis_report.h"
@@ -62,12 +65,29 @@ bool ParentWritable(const std::string& path, std::string* error) {
   return true;
 }
 
-json FrequenciesJson(const FaultFrequencies& f) {
-  return json{
-      {"bpfo_hz", f.bpfo_hz}, {"bpfi_hz", f.bpfi_hz}, {"bsf_hz", f.bsf_hz}, {"ftf_hz", f.ftf_hz}};
+std::string InFlagWords(const std::string& message) {
+  static const std::string kOption = "option ";
+  std::string out;
+  size_t from = 0;
+  for (size_t at = message.find(kOption); at != std::string::npos;
+       at = message.find(kOption, at + 1)) {
+    size_t end = at + kOption.size();
+    while (end < message.size() && (std::islower(static_cast<unsigned char>(message[end])) ||
+                                    std::isdigit(static_cast<unsigned char>(message[end])) ||
+                                    message[end] == '_')) {
+      ++end;
+    }
+    const std::string name = message.substr(at + kOption.size(), end - at - kOption.size());
+    gflags::CommandLineFlagInfo info;
+    if (name.empty() || !gflags::GetCommandLineFlagInfo(name.c_str(), &info)) continue;
+    out += message.substr(from, at - from) + "--" + name;
+    from = end;
+  }
+  return out + message.substr(from);
 }
 
-int Fail(std::ostream& err, int code, const std::string& message) {
+int Fail(std::ostream& err, int code, const std::string& raw) {
+  const std::string message = InFlagWords(raw);
   // The last line of defence against a hostile name in a message: control characters other
   // than line breaks and tabs (ESC above all) are escaped, so that no message drives the
   // terminal. Paths are escaped where they enter (QuotePath), line breaks included.

@@ -4,7 +4,7 @@
 // Exit codes (the same for every subcommand):
 //   0 success; 2 bad input (usage, config, file); 3 the model cannot be run as configured
 //   (unstable step, no static equilibrium, divergence); 4 an output cannot be written;
-//   (5 a fit did not converge, app/calibrate_command.h; 6 batch items failed, app/batch.h);
+//   (5 a fit did not converge, app/calibrate_command.h; 6 batch items failed, app/batch_command.h);
 //   7 an internal error: an exception nothing else caught, reported by main's catch-all (a bug:
 //   please report it with the command line).
 // Nothing is written unless the whole command succeeds: outputs go to temporary files renamed
@@ -29,15 +29,18 @@ enum ExitCode {
   kExitInternalError = 7,
 };
 
-// Writes "bearingcal: <message>" and a newline to err; returns code (return Fail(err, 2, "...")).
+// A library message in the command line's words: each "option NAME" (base/error.h) whose NAME is
+// a flag of the tool becomes "--NAME"; other text is left as it is.
+std::string InFlagWords(const std::string& message);
+
+// Writes "bearingcal: <message>" and a newline to err, the message InFlagWords; returns code
+// (return Fail(err, 2, "...")).
 int Fail(std::ostream& err, int code, const std::string& message);
 
 // Whether an output file can be written at `path`: not a directory, FIFO or device, and its
 // folder exists and is writable (found before minutes of work, not after). The subcommands' files.
 bool ParentWritable(const std::string& path, std::string* error);
 
-// {"bpfo_hz", "bpfi_hz", "bsf_hz", "ftf_hz"} of `frequencies` and `simulate --json`.
-nlohmann::json FrequenciesJson(const FaultFrequencies& f);
 
 struct FrequenciesArgs {
   std::string bearing;  // bearing YAML

@@ -8,6 +8,7 @@
 #include "data/file_util.h"
 #include "model/bearing.h"
 #include "nlohmann/json.hpp"
+#include "reports/run_json.h"
 #include "workflows/run_config.h"
 
 #ifndef BEARINGCAL_VERSION

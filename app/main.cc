@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "app/batch.h"
+#include "app/batch_command.h"
 #include "app/calibrate_command.h"
 #include "app/commands.h"
 #include "data/file_util.h"

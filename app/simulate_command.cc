@@ -15,11 +15,8 @@
 #include "model/bearing.h"
 #include "model/simulator.h"
 #include "nlohmann/json.hpp"
+#include "reports/run_json.h"
 #include "workflows/run_config.h"
-
-#ifndef BEARINGCAL_VERSION
-#define BEARINGCAL_VERSION "dev"
-#endif
 
 namespace bearingcal {
 
@@ -101,41 +98,10 @@ int RunSimulate(const SimulateArgs& args, std::ostream& out, std::ostream& err) 
   const FaultFrequencies f = ComputeFaultFrequencies(run.setup.geometry, run.setup.shaft_rpm);
   const PreparedModel<double>& pm = result.prepared;
   if (!args.json.empty()) {
-    json j = FrequenciesJson(f);
-    j["tool_version"] = BEARINGCAL_VERSION;
-    j["config"] = args.config;
-    j["bearing"] = run.setup.geometry.name;
-    j["rig"] = run.rig_name;
-    j["rpm"] = run.setup.shaft_rpm;
-    j["output"] = args.out;
-    j["output_unit"] = ext == "mat" ? "g" : (run.output_in_g ? "g" : "m/s^2");
-    j["sensor"] =
-        run.setup.sensor == SensorOutput::kResonatorAcceleration ? "resonator" : "pedestal";
-    j["bearing_load_n"] = pm.bearing_load_n;
-    j["shaft_force_n"] = pm.shaft_force_n;
-    j["load_mode"] = run.setup.load_mode == LoadMode::kBearingLoad ? "bearing_load" : "shaft_force";
-    j["max_ball_load_n"] = pm.max_ball_load_n;
-    j["loaded_balls_static"] = pm.loaded_balls;
-    j["contact_stiffness_n_per_m1_5"] = run.params.contact_stiffness_n_per_m1_5;
-    j["effective_contact_constant_n_per_m1_5"] = pm.derived.contact_constant;
-    j["film_thickness_m"] = pm.derived.film_thickness_m;
-    j["contact_damping_n_s_per_m"] = pm.derived.contact_damping_n_s_per_m;
-    j["defect_depth_m"] = run.params.defect_depth_m;
-    j["step_s"] = result.step.step_s;
-    j["coarse_step_s"] = result.step.coarse_step_s;
-    j["fine_period_fraction"] = result.step.fine_period_fraction;
-    j["step_limited_by"] = result.step.limited_by;
-    j["fastest_mode_hz"] = result.step.fastest_mode_hz;
-    j["max_stable_step_s"] = result.step.max_stable_step_s;
-    j["defect_transit_s"] = result.step.transit_s;
-    j["output_fs_hz"] = result.output_fs_hz;
-    j["samples"] = n;
-    j["duration_s"] = static_cast<double>(n) / result.output_fs_hz;
-    j["rms"] = rms;
-    j["peak"] = peak;
-    j["integration_steps"] = result.integration_steps;
-    j["wall_s"] = wall_s;
-    if (!result.step.warning.empty()) j["warning"] = result.step.warning;
+    const SimulationFacts facts{args.config, args.out,
+                                ext == "mat" ? "g" : (run.output_in_g ? "g" : "m/s^2"), rms, peak,
+                                wall_s};
+    const json j = SimulationJson(run, result, facts);
     if (!WriteFileAtomic(args.json, j.dump(2) + "\n", &error)) {
       std::remove(args.out.c_str());  // nothing half-done: the signal goes too
       return Fail(err, kExitWriteFailure, error);

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "data/file_util.h"
+#include "reports/gnuplot.h"
 #include "signal/band_selection.h"
 #include "studies/studies.h"
 #include "studies/vibration_studies.h"
@@ -110,6 +111,12 @@ int RunStudy(const StudyArgs& args, std::ostream& out, std::ostream& err) {
                     ": --config, --duration_s, --rpms, --loads_n, --friction, --harmonics and "
                     "--band apply to the vibration studies (" +
                     names.substr(names.find(VibrationStudyNames().front())) + ")");
+  }
+  if (args.plot && !GnuplotAvailable(nullptr)) {
+    return Fail(err, kExitWriteFailure,
+                "study " + args.name + ": a plot was requested but gnuplot cannot be run ('" +
+                    GnuplotExecutable() + "' not found or not working); install it with "
+                    "`apt-get install gnuplot-nox`, or turn plotting off with --nosvg");
   }
   ModelStudyOptions options;
   if (!args.bearing.empty() && !LoadBearingFile(args.bearing, &options.bearing, &error)) {

@@ -333,7 +333,7 @@ bool PrepareRecord(const Recording& recording, const ModelSetup& setup,
                    const FeatureOptions& features, CalibrationRecord* out, std::string* error) {
   if (!(recording.rpm > 0)) {
     return Fail(error, "record " + recording.record + " (" + recording.source +
-                    "): the shaft speed is unknown; give it (--rpm or the record's rpm)");
+                    "): the shaft speed is unknown; give it (option rpm or the record's rpm)");
   }
   CalibrationRecord r;
   r.name = recording.record;
@@ -606,39 +606,36 @@ Fit Refine(const Problem& problem, const std::vector<std::vector<double>>& seeds
   return best;
 }
 
-// Stage 6. What the data determine at the optimum: the stacked whitened Jacobian's analysis
-// (out->uncertainty), Ceres' covariance, the estimates in physical units with their standard
-// errors and 95 % intervals, and the correlations.
+// Stage 6. What the data determine at the optimum: Ceres' covariance and the stacked whitened
+// Jacobian's analysis (out->uncertainty, the one covariance state), and from them the estimates
+// in physical units with their standard errors and 95 % intervals.
 void AnalyzeOptimum(const Problem& problem, const std::vector<FreeParameter>& free,
                     const std::vector<double>& z_best, const std::vector<double>& z0,
                     const SolveOptions& options, CalibrationResult* out) {
   const int n = static_cast<int>(free.size());
-  {
-    std::vector<double> jac_all, res_all;
-    bool ok = true;
-    for (const auto& e : problem.evaluators()) {
-      std::vector<double> rr(e->num_residuals()), jj(e->num_residuals() * n);
-      std::string why;
-      if (!e->Evaluate(z_best.data(), rr.data(), jj.data(), &why)) {
-        ok = false;
-        out->uncertainty.covariance_message =
-            "the Jacobian cannot be evaluated at the optimum: " + why;
-        break;
-      }
-      jac_all.insert(jac_all.end(), jj.begin(), jj.end());
-      res_all.insert(res_all.end(), rr.begin(), rr.end());
-    }
+  SolverCovariance covariance;
+  covariance.ok = problem.Covariance(z_best, &covariance.z_covariance, &covariance.message);
+  std::vector<double> jac_all, res_all;
+  bool evaluated = true;
+  for (const auto& e : problem.evaluators()) {
+    std::vector<double> rr(e->num_residuals()), jj(e->num_residuals() * n);
     std::string why;
-    UncertaintyOptions uo;
-    uo.scaling = options.noise_scaling;
-    if (ok && !AnalyzeUncertainty(free, z_best, z0, jac_all, res_all, uo, &out->uncertainty, &why)) {
-      out->uncertainty.covariance_message = why;
+    if (!e->Evaluate(z_best.data(), rr.data(), jj.data(), &why)) {
+      evaluated = false;
+      out->uncertainty.covariance_message = "the Jacobian cannot be evaluated at the optimum: " + why;
+      break;
     }
+    jac_all.insert(jac_all.end(), jj.begin(), jj.end());
+    res_all.insert(res_all.end(), rr.begin(), rr.end());
   }
-
-  // Uncertainty in physical units (Ceres' covariance).
-  std::vector<double> cov;
-  out->covariance_ok = problem.Covariance(z_best, &cov, &out->covariance_message);
+  std::string why;
+  UncertaintyOptions uo;
+  uo.scaling = options.noise_scaling;
+  if (evaluated && !AnalyzeUncertainty(free, z_best, z0, jac_all, res_all, uo, &out->uncertainty,
+                                       &why, &covariance)) {
+    out->uncertainty.covariance_message = why;
+  }
+  const UncertaintyReport& u = out->uncertainty;
   for (int i = 0; i < n; ++i) {
     ParameterEstimate e;
     e.spec = free[i];
@@ -646,24 +643,15 @@ void AnalyzeOptimum(const Problem& problem, const std::vector<FreeParameter>& fr
     const double span = free[i].SolverUpper() - free[i].SolverLower();
     e.at_bound = z_best[i] - free[i].SolverLower() < kAtBoundFraction * span ||
                  free[i].SolverUpper() - z_best[i] < kAtBoundFraction * span;
-    if (out->covariance_ok) {
-      const double sz = std::sqrt(std::max(0.0, cov[i * n + i]) * out->uncertainty.sigma2_scale);
-      e.std_error = free[i].Derivative(z_best[i]) * sz;
-      e.ci95_low = free[i].FromSolver(z_best[i] - kNormal95 * sz);
-      e.ci95_high = free[i].FromSolver(z_best[i] + kNormal95 * sz);
+    if (u.covariance_ok) {
+      CHECK_EQ(u.parameters.size(), free.size()) << "an uncertainty row per free parameter";
+      e.std_error = u.parameters[i].std_error;
+      e.ci95_low = u.parameters[i].ci95_low;
+      e.ci95_high = u.parameters[i].ci95_high;
     } else {
       e.std_error = e.ci95_low = e.ci95_high = std::numeric_limits<double>::quiet_NaN();
     }
     out->parameters.push_back(e);
-  }
-  if (out->covariance_ok) {
-    out->correlation.assign(n, std::vector<double>(n, 0.0));
-    for (int i = 0; i < n; ++i) {
-      for (int j = 0; j < n; ++j) {
-        const double d = std::sqrt(cov[i * n + i] * cov[j * n + j]);
-        out->correlation[i][j] = d > 0 ? cov[i * n + j] / d : (i == j ? 1.0 : 0.0);
-      }
-    }
   }
 }
 
@@ -732,7 +720,7 @@ ProfileLikelihood Profile(const Problem& problem, const std::vector<FreeParamete
   pl.name = free[i].name;
   const double zlo = free[i].SolverLower(), zhi = free[i].SolverUpper();
   const double sz =
-      out.uncertainty.covariance_ok && i < static_cast<int>(out.uncertainty.parameters.size())
+      out.uncertainty.covariance_ok
           ? out.parameters[i].std_error / free[i].Derivative(z_best[i])
           : NAN;
   double a = zlo, b = zhi;

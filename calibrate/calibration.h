@@ -173,10 +173,9 @@ struct CalibrationResult {
   double cost_initial = 0, cost_final = 0;
   int num_residuals = 0;
   double wall_s = 0;
-  bool covariance_ok = false;
-  std::string covariance_message;
-  std::vector<std::vector<double>> correlation;  // n×n, empty if not determined
-  UncertaintyReport uncertainty;  // flags, χ², correlations, identifiability (uncertainty.h)
+  // Flags, χ², the covariance (covariance_ok, its message, the correlations) and the
+  // identifiability (uncertainty.h): the one covariance state of the fit.
+  UncertaintyReport uncertainty;
   std::vector<double> trace;  // cost after each iteration of the best full run (0: the start)
   std::vector<std::vector<double>> bootstrap_values;  // B × n physical values of the refits
   std::vector<ProfileLikelihood> profiles;

@@ -7,6 +7,7 @@
 
 #include "base/error.h"
 #include "Eigen/Dense"
+#include "glog/logging.h"
 
 namespace bearingcal {
 namespace {
@@ -39,12 +40,46 @@ std::string Combination(const std::vector<FreeParameter>& free, const Eigen::Vec
   return s;
 }
 
+// The covariance of z, scaled by r->sigma2_scale, and r's covariance state: refused for a
+// rank-deficient J (singular values S, right singular vectors V, m rows), else the solver's or
+// the SVD inverse.
+Eigen::MatrixXd Covariance(const Eigen::VectorXd& S, const Eigen::MatrixXd& V, int m,
+                           const UncertaintyOptions& o, const SolverCovariance* solver,
+                           UncertaintyReport* r) {
+  const int n = static_cast<int>(V.cols());
+  const double smax = S.size() > 0 ? S[0] : 0.0;
+  const double smin = S.size() == n ? S[n - 1] : 0.0;
+  r->covariance_ok = false;
+  if (m < n || !(smax > 0) || smin / smax < o.min_reciprocal_condition) {
+    std::ostringstream msg;
+    msg << "the Jacobian is rank deficient (S_min/S_max = " << (smax > 0 ? smin / smax : 0.0)
+        << " < " << o.min_reciprocal_condition
+        << "): no covariance; the directions the data cannot determine are listed";
+    r->covariance_message = msg.str();
+    return Eigen::MatrixXd::Zero(n, n);
+  }
+  if (solver != nullptr && !solver->ok) {
+    r->covariance_message = solver->message;
+    return Eigen::MatrixXd::Zero(n, n);
+  }
+  r->covariance_ok = true;
+  if (solver == nullptr) {
+    return V * S.cwiseInverse().cwiseAbs2().asDiagonal() * V.transpose() * r->sigma2_scale;
+  }
+  CHECK_EQ(solver->z_covariance.size(), static_cast<size_t>(n * n))
+      << "the solver's covariance is not n × n";
+  return Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+             solver->z_covariance.data(), n, n) *
+         r->sigma2_scale;
+}
+
 }  // namespace
 
 bool AnalyzeUncertainty(const std::vector<FreeParameter>& free, const std::vector<double>& z,
                         const std::vector<double>& z0, const std::vector<double>& jacobian,
                         const std::vector<double>& residuals, const UncertaintyOptions& o,
-                        UncertaintyReport* out, std::string* error) {
+                        UncertaintyReport* out, std::string* error,
+                        const SolverCovariance* solver) {
   const int n = static_cast<int>(free.size());
   const int m = static_cast<int>(residuals.size());
   if (n == 0 || static_cast<int>(z.size()) != n || static_cast<int>(z0.size()) != n ||
@@ -72,7 +107,6 @@ bool AnalyzeUncertainty(const std::vector<FreeParameter>& free, const std::vecto
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(J, Eigen::ComputeThinU | Eigen::ComputeThinV);
   const Eigen::VectorXd S = svd.singularValues();
   const Eigen::MatrixXd V = svd.matrixV();
-  const double smax = S.size() > 0 ? S[0] : 0.0;
   for (int k = 0; k < S.size(); ++k) {
     r.singular_values.push_back(S[k]);
     Direction d;
@@ -84,20 +118,7 @@ bool AnalyzeUncertainty(const std::vector<FreeParameter>& free, const std::vecto
     r.directions.push_back(d);
   }
   if (!r.directions.empty()) r.determined_combination = r.directions.front().combination;
-  // Covariance, refused for a rank-deficient J.
-  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(n, n);
-  const double smin = S.size() == n ? S[n - 1] : 0.0;
-  if (m < n || !(smax > 0) || smin / smax < o.min_reciprocal_condition) {
-    r.covariance_ok = false;
-    std::ostringstream msg;
-    msg << "the Jacobian is rank deficient (S_min/S_max = " << (smax > 0 ? smin / smax : 0.0)
-        << " < " << o.min_reciprocal_condition
-        << "): no covariance; the directions the data cannot determine are listed";
-    r.covariance_message = msg.str();
-  } else {
-    r.covariance_ok = true;
-    C = V * S.cwiseInverse().cwiseAbs2().asDiagonal() * V.transpose() * r.sigma2_scale;
-  }
+  const Eigen::MatrixXd C = Covariance(S, V, m, o, solver, &r);
   // Column norms for "dead".
   double max_col = 0;
   std::vector<double> col(n);

@@ -80,11 +80,24 @@ struct UncertaintyReport {
   std::vector<std::string> warnings;
 };
 
+// The covariance of z that the solver (Ceres, DENSE_SVD) computed at the optimum: (JᵀJ)⁻¹ of the
+// whitened residuals, n × n row-major, before any σ² scaling; or its refusal and why.
+struct SolverCovariance {
+  bool ok = false;
+  std::string message;
+  std::vector<double> z_covariance;
+};
+
 // J row-major (m × n), residuals (m), the solver variables at the optimum z and at the start z0.
+// The report's covariance (covariance_ok, covariance_message, the errors, the correlations) is
+// the one state of the calibration: it is `solver`'s when given (Calibrate gives Ceres'), refused
+// when J is rank deficient by options.min_reciprocal_condition either way; without `solver` it is
+// the inverse from the SVD of J.
 bool AnalyzeUncertainty(const std::vector<FreeParameter>& free, const std::vector<double>& z,
                         const std::vector<double>& z0, const std::vector<double>& jacobian,
                         const std::vector<double>& residuals, const UncertaintyOptions& options,
-                        UncertaintyReport* out, std::string* error);
+                        UncertaintyReport* out, std::string* error,
+                        const SolverCovariance* solver = nullptr);
 
 }  // namespace bearingcal
 

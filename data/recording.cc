@@ -191,7 +191,7 @@ bool ReadSidecar(const std::string& data_path, bool is_csv, Sidecar* sidecar, st
         map.Get(key, &problem, nullptr, false);  // mark read; reported here instead
         errors.Add(map.Where(key) + ": key " + Quoted(key) +
                    " applies to CSV sidecars only; choose the channel of a .mat file with "
-                   "--channel=DE|FE|BA");
+                   "option channel=DE|FE|BA");
       }
     }
   }
@@ -202,11 +202,11 @@ bool ReadSidecar(const std::string& data_path, bool is_csv, Sidecar* sidecar, st
 
 bool CheckOptions(const std::string& path, const ReadOptions& options, std::string* error) {
   if (!(options.fs_hz >= 0.0) || !std::isfinite(options.fs_hz)) {
-    return Fail(error, "cannot read " + Quoted(path) + ": --fs_hz=" + Num(options.fs_hz) +
+    return Fail(error, "cannot read " + Quoted(path) + ": option fs_hz=" + Num(options.fs_hz) +
                            " must be a positive rate in Hz (0: not given)");
   }
   if (!(options.rpm >= 0.0) || !std::isfinite(options.rpm)) {
-    return Fail(error, "cannot read " + Quoted(path) + ": --rpm=" + Num(options.rpm) +
+    return Fail(error, "cannot read " + Quoted(path) + ": option rpm=" + Num(options.rpm) +
                            " must be a positive speed in rpm (0: not given)");
   }
   return true;
@@ -279,7 +279,7 @@ bool ReadMatRecording(const std::string& path, const ReadOptions& options, Recor
     }
   } else if (records.size() > 1) {
     return Fail(error, context + "it holds the variables of several records (" +
-                           Join(records, ", ") + "); choose one with --record");
+                           Join(records, ", ") + "); choose one with option record");
   } else {
     record = records.front();
   }
@@ -332,7 +332,7 @@ bool ReadMatRecording(const std::string& path, const ReadOptions& options, Recor
     rec.fs_hz = sidecar.fs_hz;
     rec.rate_source = "sidecar";
   } else if (rv.has_rate) {
-    if (!ReadPositiveMatScalar(path, rv.prefix + kCwruRateSuffix, "sampling rate", "--fs_hz",
+    if (!ReadPositiveMatScalar(path, rv.prefix + kCwruRateSuffix, "sampling rate", "option fs_hz",
                                context, &rec.fs_hz, error)) {
       return false;
     }
@@ -343,7 +343,7 @@ bool ReadMatRecording(const std::string& path, const ReadOptions& options, Recor
       return Fail(
           error, context + "sampling rate unknown: record " + Quoted(record) + " (from variable " +
                      Quoted(variable) + ") is not in the CWRU catalogue " + Quoted(catalog_path) +
-                     " (CWRU-layout files do not store their rate); pass --fs_hz=RATE or write " +
+                     " (CWRU-layout files do not store their rate); pass option fs_hz=RATE or write " +
                      Quoted(SidecarPath(path)) + " with 'fs_hz: RATE'" + MisnamedSidecarHint(path));
     }
     rec.fs_hz = entry->fs_hz;
@@ -358,7 +358,7 @@ bool ReadMatRecording(const std::string& path, const ReadOptions& options, Recor
     rec.rpm = sidecar.rpm;
     rec.rpm_source = "sidecar";
   } else if (rv.has_rpm) {
-    if (!ReadPositiveMatScalar(path, rv.prefix + kCwruRpmSuffix, "speed", "--rpm", context,
+    if (!ReadPositiveMatScalar(path, rv.prefix + kCwruRpmSuffix, "speed", "option rpm", context,
                                &rec.rpm, error)) {
       return false;
     }
@@ -444,7 +444,7 @@ bool ReadCsvRecording(const std::string& path, const ReadOptions& options, Recor
   // The signal column.
   const std::string wanted = !options.column.empty() ? options.column : sidecar.column;
   const std::string wanted_from =
-      !options.column.empty() ? "--column" : "'column' in " + Quoted(sidecar.path);
+      !options.column.empty() ? "option column" : "'column' in " + Quoted(sidecar.path);
   size_t column = 0;
   if (!wanted.empty()) {
     if (AllDigits(wanted)) {
@@ -540,7 +540,7 @@ bool ReadCsvRecording(const std::string& path, const ReadOptions& options, Recor
       return Fail(error, context + "the sidecar " + Quoted(sidecar.path) +
                              " says fs_hz: " + Num(sidecar.fs_hz) + " but the time column " +
                              label(time_column) + " gives " + Num(time_fs) +
-                             " Hz; correct one of them (or override with --fs_hz)");
+                             " Hz; correct one of them (or override with option fs_hz)");
     }
     rec.fs_hz = sidecar.fs_hz;
     rec.rate_source = "sidecar";
@@ -552,7 +552,7 @@ bool ReadCsvRecording(const std::string& path, const ReadOptions& options, Recor
                            (time_problem.empty() ? std::string("the file has no time column "
                                                                "(header 'time_s' or 't')")
                                                  : time_problem) +
-                           "; pass --fs_hz=RATE or write " + Quoted(SidecarPath(path)) +
+                           "; pass option fs_hz=RATE or write " + Quoted(SidecarPath(path)) +
                            " with 'fs_hz: RATE'" + MisnamedSidecarHint(path));
   }
 

@@ -10,6 +10,7 @@
 
 #include "base/strings.h"
 #include "data/file_util.h"
+#include "data/json_file.h"
 
 namespace bearingcal {
 namespace {
@@ -44,17 +45,6 @@ std::string MdCell(const std::string& s) {
 // summary.csv and summary.md (with `stem`) for `rows`, written atomically.
 }  // namespace
 
-bool ReadJsonFile(const std::string& path, json* out) {
-  if (!InputFileProblem(path).empty()) return false;  // never a FIFO (blocks) or a device
-  std::ifstream in(path);
-  if (!in) return false;
-  try {
-    *out = json::parse(in);
-  } catch (const std::exception&) {
-    return false;
-  }
-  return true;
-}
 
 
 

@@ -27,9 +27,6 @@ SummaryRow ReadRow(const BatchItem& item, const std::string& out_dir);
 bool WriteSummary(const std::vector<SummaryRow>& rows, const std::string& manifest,
                   const std::string& out_dir, const std::string& stem, std::string* error);
 
-// A JSON file read and parsed; false if it is not a regular readable file or not JSON.
-bool ReadJsonFile(const std::string& path, nlohmann::json* out);
-
 }  // namespace bearingcal
 
 #endif  // BEARINGCAL_REPORTS_BATCH_SUMMARY_H_

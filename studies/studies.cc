@@ -588,7 +588,7 @@ bool PrepareStudyOutput(const std::string& name, const std::string& out_dir, boo
     *error = "study " + name + ": a plot was requested but gnuplot cannot be run ('" +
              GnuplotExecutable() +
              "' not found or not working); install it with `apt-get install gnuplot-nox`, or "
-             "turn plotting off (the options' plot = false, --nosvg)";
+             "turn plotting off (plot = false in the study's options)";
     return false;
   }
   if (out_dir.empty()) {

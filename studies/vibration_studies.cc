@@ -923,7 +923,7 @@ bool RunVibrationStudy(const std::string& name, const VibrationStudyOptions& opt
                   "study " + name + ": the resonator band " + StudyNum(f_r) +
                       " Hz ±30 % does not fit between the fault harmonics (" + StudyNum(floor_hz) +
                       " Hz) and the anti-alias passband edge (" + StudyNum(ceiling_hz) +
-                      " Hz) of the config; give band_lo_hz and band_hi_hz (--band=LO:HI)",
+                      " Hz) of the config; give option band_lo_hz and option band_hi_hz",
                   failure, error);
     }
   }

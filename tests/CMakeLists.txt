@@ -32,12 +32,13 @@ bearingcal_add_test(quality_test bearingcal::signal bearingcal::data)
 bearingcal_add_test(config_loader_test bearingcal::workflows)
 bearingcal_add_test(studies_test bearingcal::studies)
 bearingcal_add_test(vibration_studies_test bearingcal::studies)
-bearingcal_add_test(cli_test bearingcal::app_lib)
-bearingcal_add_test(batch_manifest_test bearingcal::app_lib)
-bearingcal_add_test(calibrate_test bearingcal::app_lib)
+bearingcal_add_test(cli_test bearingcal::data nlohmann_json::nlohmann_json)
+bearingcal_add_test(batch_manifest_test bearingcal::workflows bearingcal::reports)
+bearingcal_add_test(calibrate_test bearingcal::workflows)
 bearingcal_add_test(uncertainty_test bearingcal::calibrate)
 bearingcal_add_test(parallel_test bearingcal::calibrate)
 bearingcal_add_test(calibration_report_test bearingcal::reports)
+bearingcal_add_test(run_json_test bearingcal::reports)
 bearingcal_add_test(diagnose_test bearingcal::workflows bearingcal::reports)
 add_dependencies(cli_test bearingcal)
 target_compile_definitions(cli_test PRIVATE BEARINGCAL_EXE="$<TARGET_FILE:bearingcal>")
@@ -69,7 +70,7 @@ bearingcal_add_test(calibrate_real_test bearingcal::workflows bearingcal::report
 
 # Hostile paths at every place a path enters the CLI, the YAML fuzz crash, main's catch-all
 # (issue 16): runs the built binary, as cli_test does.
-bearingcal_add_test(hostile_paths_test bearingcal::app_lib)
+bearingcal_add_test(hostile_paths_test bearingcal::data)
 add_dependencies(hostile_paths_test bearingcal)
 target_compile_definitions(hostile_paths_test PRIVATE BEARINGCAL_EXE="$<TARGET_FILE:bearingcal>")
 

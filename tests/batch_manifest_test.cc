@@ -1,7 +1,9 @@
-// Batch manifests (app/batch.h): every class of mistake is refused with file, line, key and fix
-// before any work; shards partition a manifest; items become the subcommands they name; batch
-// argument errors. The end-to-end runs (kill, restart, --jobs, shards) are in batch_test.sh.
-#include "app/batch.h"
+// Batch manifests (workflows/batch_manifest.h): every class of mistake is refused with file,
+// line, key and fix before any work; shards partition a manifest. The batch runner
+// (workflows/batch_runner.h): option errors run nothing, an item that fails is recorded as failed.
+// The command line's side (items become the subcommands they name, flag errors, --record) is in
+// cli_test; the end-to-end runs (kill, restart, --jobs, shards) are in batch_test.sh.
+#include "workflows/batch_runner.h"
 
 #include <cstdlib>
 #include <filesystem>
@@ -11,9 +13,9 @@
 #include <string>
 #include <vector>
 
-#include "app/calibrate_command.h"
-#include "app/commands.h"
 #include "gtest/gtest.h"
+#include "reports/batch_summary.h"
+#include "workflows/batch_manifest.h"
 
 namespace bearingcal {
 namespace {
@@ -198,101 +200,113 @@ TEST(ShardTest, ShardsPartitionTheManifest) {
   EXPECT_EQ(ShardItems(5, 2, 2), (std::vector<size_t>{1, 3}));
 }
 
-TEST(ItemCommandTest, EachKindBecomesItsSubcommand) {
-  BatchItem c;
-  c.kind = "calibrate";
-  c.config = "/c.yaml";
-  c.record = "/r.mat";
-  c.channel = "FE";
-  EXPECT_EQ(ItemCommand(c, "/bin/bc"),
-            (std::vector<std::string>{"/bin/bc", "calibrate", "--config=/c.yaml", "--record=/r.mat",
-                                      "--channel=FE", "--out_dir={OUT}", "--quiet"}));
-  BatchItem s;
-  s.kind = "simulate";
-  s.config = "/r.yaml";
-  s.duration_s = 0.1;
-  EXPECT_EQ(ItemCommand(s, "bc"),
-            (std::vector<std::string>{"bc", "simulate", "--config=/r.yaml",
-                                      "--duration_s=0.10000000000000001", "--out={OUT}/signal.mat",
-                                      "--json={OUT}/simulation.json"}));
-  BatchItem d;
-  d.kind = "diagnose";
-  d.record = "/x.mat";
-  d.bearing = "/b.yaml";
-  d.band = "1000:3000";
-  EXPECT_EQ(ItemCommand(d, "bc"),
-            (std::vector<std::string>{"bc", "diagnose", "--record=/x.mat", "--bearing=/b.yaml",
-                                      "--band=1000:3000", "--json={OUT}/diagnosis.json",
-                                      "--plot={OUT}/ses.svg"}));
+// The runner's options: items run as `command`, with {OUT} for the item's folder.
+BatchRunOptions Options(const std::string& manifest, const std::string& out_dir,
+                        const std::string& executable) {
+  BatchRunOptions o;
+  std::string error;
+  EXPECT_TRUE(LoadBatchManifest(manifest, &o.manifest, &error)) << error;
+  o.out_dir = out_dir;
+  o.tool_version = "test";
+  o.command = [executable](const BatchItem& item) {
+    return std::vector<std::string>{executable, item.kind, "--out_dir={OUT}"};
+  };
+  return o;
 }
 
-TEST_F(BatchManifestTest, BatchArgumentErrorsRunNothing) {
+TEST_F(BatchManifestTest, BatchOptionErrorsRunNothing) {
   const std::string manifest = Write("items:\n  - {name: a, kind: twin, config: t.yaml}\n");
-  std::ostringstream out, err;
-  BatchArgs args;
-  args.manifest = manifest;
-  args.out_dir = (dir_ / "out").string();
-  args.executable = "/bin/true";
-  args.jobs = 0;
-  EXPECT_EQ(RunBatch(args, out, err), kExitBadInput);
-  EXPECT_TRUE(HasText(err.str(), "--jobs=0 must lie in [1, 256]"));
-  args.jobs = 1;
-  args.executable = (dir_ / "no-such-binary").string();
-  EXPECT_EQ(RunBatch(args, out, err), kExitBadInput);
-  EXPECT_TRUE(HasText(err.str(), "is not an executable"));
-  args.executable = "/bin/true";
-  args.manifest = (dir_ / "missing.yaml").string();
-  EXPECT_EQ(RunBatch(args, out, err), kExitBadInput);
-  EXPECT_TRUE(HasText(err.str(), "missing.yaml"));
+  BatchRunOptions o = Options(manifest, (dir_ / "out").string(), "/bin/true");
+  o.jobs = 0;
+  BatchRunResult r = RunBatch(o);
+  EXPECT_EQ(r.outcome, BatchRunResult::Outcome::kBadInput);
+  EXPECT_TRUE(HasText(r.error, "option jobs=0 must lie in [1, 256]"));
+  o.jobs = 257;
+  EXPECT_EQ(RunBatch(o).outcome, BatchRunResult::Outcome::kBadInput);
+  o.jobs = 1;
+  o.shard = 3;
+  o.shards = 2;
+  r = RunBatch(o);
+  EXPECT_EQ(r.outcome, BatchRunResult::Outcome::kBadInput);
+  EXPECT_TRUE(HasText(r.error, "shard 3 of 2 does not exist"));
   EXPECT_FALSE(fs::exists(dir_ / "out"));
+  o.shard = o.shards = 1;
+  o.out_dir = (dir_ / "manifest.yaml" / "out").string();  // under a regular file
+  r = RunBatch(o);
+  EXPECT_EQ(r.outcome, BatchRunResult::Outcome::kWriteFailure);
+  EXPECT_TRUE(HasText(r.error, "manifest.yaml/out")) << r.error;
   // A folder in out_dir with an item's name that the batch did not write is not overwritten.
-  args.manifest = manifest;
+  o.out_dir = (dir_ / "out").string();
   fs::create_directories(dir_ / "out" / "a");
   std::ofstream(dir_ / "out" / "a" / "mine.txt") << "precious";
-  EXPECT_EQ(RunBatch(args, out, err), kExitBadInput);
-  EXPECT_TRUE(HasText(err.str(), "exists but is not a batch item's folder"));
+  r = RunBatch(o);
+  EXPECT_EQ(r.outcome, BatchRunResult::Outcome::kBadInput);
+  EXPECT_TRUE(HasText(r.error, "exists but is not a batch item's folder"));
   EXPECT_TRUE(fs::exists(dir_ / "out" / "a" / "mine.txt"));
+  EXPECT_EQ(r.finished, 0u);
 }
 
-TEST_F(BatchManifestTest, ItemThatCannotStartIsRecordedAsFailed) {
-  // /bin/false stands for a subcommand that fails: the item is failed, with its exit code, and
-  // the batch says some items failed.
+TEST_F(BatchManifestTest, ItemThatFailsIsRecordedAsFailed) {
+  // /bin/false stands for a subcommand that fails: the item is failed, with its exit code.
   const std::string manifest = Write("items:\n  - {name: a, kind: twin, config: t.yaml}\n"
                                      "  - {name: b, kind: twin, config: u.yaml}\n");
-  std::ostringstream out, err;
-  BatchArgs args;
-  args.manifest = manifest;
-  args.out_dir = (dir_ / "out").string();
-  args.executable = "/bin/false";
-  args.quiet = true;
-  EXPECT_EQ(RunBatch(args, out, err), kExitItemsFailed);
-  EXPECT_EQ(err.str(), "");
-  std::ifstream csv(dir_ / "out" / "summary.csv");
-  std::string header, a, b;
-  std::getline(csv, header);
-  std::getline(csv, a);
-  std::getline(csv, b);
-  EXPECT_TRUE(HasText(a, "a,twin,failed,1,"));
-  EXPECT_TRUE(HasText(b, "b,twin,failed,1,"));
-  EXPECT_TRUE(fs::exists(dir_ / "out" / "a" / "item.json"));
+  BatchRunOptions o = Options(manifest, (dir_ / "out").string(), "/bin/false");
+  std::vector<std::string> lines;
+  o.progress = [&](const std::string& line) { lines.push_back(line); };
+  BatchRunResult r = RunBatch(o);
+  EXPECT_EQ(r.outcome, BatchRunResult::Outcome::kRan) << r.error;
+  EXPECT_EQ(r.shard_items, (std::vector<size_t>{0, 1}));
+  EXPECT_EQ(r.to_run, 2u);
+  EXPECT_EQ(r.finished, 2u);
+  EXPECT_EQ(r.failed, 2u);
+  EXPECT_EQ(r.skipped, 0u);
+  ASSERT_EQ(lines.size(), 3u);  // the plan and one line per item
+  EXPECT_EQ(lines[0], "2 items, 0 already done, 2 to run, 1 at a time");
+  EXPECT_TRUE(HasText(lines[1], "[1/2] a failed in "));
+  EXPECT_TRUE(HasText(lines[2], "[2/2] b failed in "));
+  BatchManifest m;
+  std::string error;
+  ASSERT_TRUE(LoadBatchManifest(manifest, &m, &error));
+  for (const BatchItem& item : m.items) {
+    const SummaryRow row = ReadRow(item, r.out_dir);
+    EXPECT_EQ(row.status, "failed") << item.name;
+    EXPECT_EQ(row.exit_code, "1") << item.name;
+  }
   EXPECT_TRUE(fs::is_empty(dir_ / "out" / ".staging") ||
               fs::exists(dir_ / "out" / ".staging" / "lock"));
+  // Failed items are redone; items that ended ok are skipped when run again.
+  o.command = [](const BatchItem& item) {
+    return std::vector<std::string>{"/bin/true", item.kind};
+  };
+  r = RunBatch(o);
+  EXPECT_EQ(r.finished, 2u);
+  EXPECT_EQ(r.failed, 0u);
+  EXPECT_EQ(ReadRow(m.items[0], r.out_dir).status, "ok");
+  r = RunBatch(o);
+  EXPECT_EQ(r.skipped, 2u);
+  EXPECT_EQ(r.finished, 0u);
+  // An exit code the caller calls not converged; a changed command redoes the item.
+  o.command = [](const BatchItem& item) {
+    return std::vector<std::string>{"/bin/false", item.kind, "changed"};
+  };
+  o.status_of = [](int code) { return code == 1 ? "not_converged" : "failed"; };
+  r = RunBatch(o);
+  EXPECT_EQ(r.finished, 2u);
+  EXPECT_EQ(ReadRow(m.items[1], r.out_dir).status, "not_converged");
 }
 
-TEST_F(BatchManifestTest, CalibrateRecordOverride) {
-  // What a calibrate item with `record:` runs: the config's records replaced by that file.
-  const char* src = std::getenv("BEARINGCAL_SOURCE_DIR");
-  const std::string config =
-      std::string(src != nullptr && *src ? src : BEARINGCAL_SOURCE_DIR) +
-      "/configs/calibrations/calibrate_131.yaml";
-  std::ostringstream out, err;
-  CalibrateArgs args{config, (dir_ / "out").string(), true, (dir_ / "no.mat").string(), "FE"};
-  EXPECT_EQ(RunCalibrate(args, out, err), kExitBadInput);
-  EXPECT_TRUE(HasText(err.str(), "no.mat"));
-  EXPECT_FALSE(fs::exists(dir_ / "out" / "report.json"));
-  args.record.clear();
-  EXPECT_EQ(RunCalibrate(args, out, err), kExitBadInput);
-  EXPECT_TRUE(HasText(err.str(), "--channel applies only with --record=FILE"));
+TEST_F(BatchManifestTest, ShardsRunTheirOwnItems) {
+  const std::string manifest = Write(
+      "items:\n  - {name: a, kind: twin, config: t.yaml}\n  - {name: b, kind: twin, config: t.yaml}\n"
+      "  - {name: c, kind: twin, config: t.yaml}\n");
+  BatchRunOptions o = Options(manifest, (dir_ / "out").string(), "/bin/true");
+  o.shard = 2;
+  o.shards = 2;
+  const BatchRunResult r = RunBatch(o);
+  EXPECT_EQ(r.shard_items, (std::vector<size_t>{1}));
+  EXPECT_TRUE(fs::exists(dir_ / "out" / "b" / "item.json"));
+  EXPECT_FALSE(fs::exists(dir_ / "out" / "a"));
+  EXPECT_FALSE(fs::exists(dir_ / "out" / "c"));
 }
 
 }  // namespace

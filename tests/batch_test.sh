@@ -232,6 +232,6 @@ diff <(strip "$out/summary.csv") <(strip "$work/shards/summary.csv") || fail "me
 if "$exe" batch --manifest="$work/manifest.yaml" --out_dir="$work/bad" --shard=3/2 2>"$work/bad.err"; then
   fail "--shard=3/2 accepted"
 fi
-grep -q "must be I/N" "$work/bad.err" || fail "bad shard message: $(cat "$work/bad.err")"
+grep -q -- "--shard='3/2' must be I/N" "$work/bad.err" || fail "bad shard message (in flag words): $(cat "$work/bad.err")"
 [[ ! -e "$work/bad" ]] || fail "a refused batch created its out_dir"
 echo "batch_test: ok"

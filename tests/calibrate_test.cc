@@ -379,7 +379,7 @@ TEST_F(TwinFixture, TheSameFitTwiceIsBitIdenticalWhateverTheThreads) {
     ASSERT_EQ(a.starts.size(), b.starts.size());
     for (size_t i = 0; i < a.starts.size(); ++i) EXPECT_EQ(a.starts[i].cost, b.starts[i].cost);
     EXPECT_EQ(a.records[0].calibrated_db, b.records[0].calibrated_db);
-    EXPECT_EQ(a.correlation, b.correlation);
+    EXPECT_EQ(a.uncertainty.correlation, b.uncertainty.correlation);
   }
 }
 

@@ -827,6 +827,81 @@ TEST_F(CliTest, CalibrateBadConfigIsRefusedBeforeAnythingRuns) {
   EXPECT_TRUE(HasText(h.out, "--out_dir"));
 }
 
+TEST_F(CliTest, CalibrateRecordOverride) {
+  // What a calibrate item with `record:` runs: the config's records replaced by that file.
+  const std::string config = Config("calibrations/calibrate_131.yaml");
+  RunResult r = Run("calibrate --config=" + Quote(config) + " --out_dir=out --quiet --record=" +
+                    Quote((work_ / "no.mat").string()) + " --channel=FE");
+  EXPECT_EQ(r.exit_code, 2) << r;
+  EXPECT_TRUE(HasText(r.err, "no.mat"));
+  EXPECT_FALSE(fs::exists(work_ / "out" / "report.json"));
+  r = Run("calibrate --config=" + Quote(config) + " --out_dir=out --quiet --channel=FE");
+  EXPECT_EQ(r.exit_code, 2) << r;
+  EXPECT_TRUE(HasText(r.err, "--channel applies only with --record=FILE"));
+}
+
+TEST_F(CliTest, BatchItemsBecomeTheSubcommandsTheyName) {
+  // item.json records the command each item ran: this executable, the item's subcommand and its
+  // flags. The calibrate and diagnose items fail at once (their record does not exist).
+  const std::string missing = (work_ / "no.mat").string();
+  const std::string run = Config("runs/cwru_131_outer_007.yaml");
+  const std::string cal = Config("calibrations/calibrate_131.yaml");
+  const std::string bearing = Config("bearings/skf6205.yaml");
+  Write("m.yaml", "items:\n"
+                  "  - {name: c, kind: calibrate, config: " + Quote(cal) + ", record: " +
+                      Quote(missing) + ", channel: FE}\n"
+                  "  - {name: s, kind: simulate, config: " + Quote(run) + ", duration_s: 0.1}\n"
+                  "  - {name: d, kind: diagnose, record: " + Quote(missing) + ", bearing: " +
+                      Quote(bearing) + ", band: '1000:3000'}\n");
+  const RunResult r = Run("batch --manifest=m.yaml --out_dir=out --quiet");
+  EXPECT_EQ(r.exit_code, 6) << r;
+  const std::string out = fs::canonical(work_ / "out").string();
+  const auto command = [&](const std::string& item) {
+    const json j = json::parse(ReadFile(work_ / "out" / item / "item.json"));
+    std::vector<std::string> c = j["command"].get<std::vector<std::string>>();
+    EXPECT_EQ(fs::canonical(c.at(0)), fs::canonical(BEARINGCAL_EXE)) << item;
+    c.erase(c.begin());
+    return c;
+  };
+  EXPECT_EQ(command("c"), (std::vector<std::string>{"calibrate", "--config=" + cal,
+                                                    "--record=" + missing, "--channel=FE",
+                                                    "--out_dir=" + out + "/c", "--quiet"}));
+  EXPECT_EQ(command("s"), (std::vector<std::string>{"simulate", "--config=" + run,
+                                                    "--duration_s=0.10000000000000001",
+                                                    "--out=" + out + "/s/signal.mat",
+                                                    "--json=" + out + "/s/simulation.json"}));
+  EXPECT_EQ(command("d"), (std::vector<std::string>{"diagnose", "--record=" + missing,
+                                                    "--bearing=" + bearing, "--band=1000:3000",
+                                                    "--json=" + out + "/d/diagnosis.json",
+                                                    "--plot=" + out + "/d/ses.svg"}));
+  EXPECT_TRUE(fs::exists(work_ / "out" / "s" / "signal.mat"));
+  const std::string csv = ReadFile(work_ / "out" / "summary.csv");
+  EXPECT_TRUE(HasText(csv, "c,calibrate,failed,2,"));
+  EXPECT_TRUE(HasText(csv, "s,simulate,ok,0,"));
+}
+
+TEST_F(CliTest, BatchFlagErrorsRunNothing) {
+  Write("m.yaml", "items:\n  - {name: a, kind: twin, config: t.yaml}\n");
+  RunResult r = Run("batch --manifest=m.yaml --out_dir=out --jobs=0");
+  EXPECT_EQ(r.exit_code, 2) << r;
+  EXPECT_TRUE(HasText(r.err, "--jobs=0 must lie in [1, 256]"));
+  r = Run("batch --manifest=missing.yaml --out_dir=out");
+  EXPECT_EQ(r.exit_code, 2) << r;
+  EXPECT_TRUE(HasText(r.err, "missing.yaml"));
+  r = Run("batch --out_dir=out");
+  EXPECT_EQ(r.exit_code, 2) << r;
+  EXPECT_TRUE(HasText(r.err, "--manifest=FILE is required"));
+  EXPECT_TRUE(NothingWrittenBut({"m.yaml"}));
+  // A folder in out_dir with an item's name that the batch did not write is not overwritten.
+  fs::create_directories(work_ / "out" / "a");
+  std::ofstream(work_ / "out" / "a" / "mine.txt") << "precious";
+  r = Run("batch --manifest=m.yaml --out_dir=out");
+  EXPECT_EQ(r.exit_code, 2) << r;
+  EXPECT_TRUE(HasText(r.err, "exists but is not a batch item's folder (no item.json); move it "
+                             "away or choose another --out_dir"));
+  EXPECT_TRUE(fs::exists(work_ / "out" / "a" / "mine.txt"));
+}
+
 TEST_F(CliTest, CheckValidatesRunAndCalibrationConfigsWithoutRunning) {
   RunResult r = Run("check --config=" + Quote(Config("runs/cwru_131_outer_007.yaml")));
   EXPECT_EQ(r.exit_code, 0) << r;

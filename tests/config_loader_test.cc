@@ -10,10 +10,12 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <string>
 #include <vector>
 
 #include "gtest/gtest.h"
+#include "workflows/config_check.h"
 #include "model/bearing.h"
 #include "model/contact.h"
 #include "model/defect.h"
@@ -703,6 +705,52 @@ TEST_F(ConfigLoaderTest, SyntaxErrorAndEmptyFile) {
   message = LoadError((fs::path(dir_) / "absent.yaml").string());
   EXPECT_TRUE(HasText(message, "absent.yaml"));
   EXPECT_TRUE(HasText(message, "no such file"));
+}
+
+}  // namespace
+}  // namespace bearingcal
+
+namespace bearingcal {
+namespace {
+
+// `bearingcal check`'s reading of a file (workflows/config_check.h), on the shipped configs: each
+// kind is told by its keys and loaded with its own validation.
+TEST(ConfigCheckTest, EachShippedKindIsRecognisedAndLoaded) {
+  ConfigCheck c;
+  std::string error;
+  ASSERT_TRUE(CheckConfigFile(ConfigDir() + "/bearings/skf6205.yaml", &c, &error)) << error;
+  EXPECT_EQ(c.kind, ConfigKind::kBearing);
+  EXPECT_EQ(c.balls, 9);
+  ASSERT_TRUE(CheckConfigFile(ConfigDir() + "/rigs/sawalhi_15k.yaml", &c, &error)) << error;
+  EXPECT_EQ(c.kind, ConfigKind::kRig);
+  EXPECT_EQ(c.name, "Sawalhi-type rig, resonator at 15 kHz");
+  ASSERT_TRUE(CheckConfigFile(ConfigDir() + "/batches/cwru_outer_007.yaml", &c, &error)) << error;
+  EXPECT_EQ(c.kind, ConfigKind::kBatchManifest);
+  EXPECT_EQ(c.items, 8);
+  EXPECT_EQ(c.item_kinds, (std::map<std::string, int>{{"calibrate", 4}, {"diagnose", 4}}));
+  ASSERT_TRUE(CheckConfigFile(ConfigDir() + "/calibrations/twin_131.yaml", &c, &error)) << error;
+  EXPECT_EQ(c.kind, ConfigKind::kCalibration);
+  EXPECT_EQ(c.free_parameters, 3);
+  EXPECT_TRUE(c.twin);
+  ASSERT_TRUE(CheckConfigFile(ConfigDir() + "/runs/cwru_131_outer_007.yaml", &c, &error)) << error;
+  EXPECT_EQ(c.kind, ConfigKind::kRun);
+  EXPECT_EQ(c.rpm, 1772.0);
+}
+
+TEST(ConfigCheckTest, AnInvalidFileOfEachKindIsRefusedByItsOwnLoader) {
+  const std::string dir = ::testing::TempDir();
+  const auto check = [&](const std::string& text) {
+    const std::string path = dir + "/config_check.yaml";
+    std::ofstream(path) << text;
+    ConfigCheck c;
+    std::string error;
+    EXPECT_FALSE(CheckConfigFile(path, &c, &error)) << text;
+    return error;
+  };
+  EXPECT_NE(check("name: b\nballs: 0\n").find("balls"), std::string::npos);
+  EXPECT_NE(check("items: []\n").find("items"), std::string::npos);
+  EXPECT_NE(check("model: /no/such/run.yaml\n").find("/no/such/run.yaml"), std::string::npos);
+  EXPECT_NE(check("bearnig: x\n").find("bearnig"), std::string::npos);
 }
 
 }  // namespace

@@ -422,10 +422,10 @@ TEST_F(RecordingTest, FlagsOverrideCatalogueAndFile) {
   EXPECT_EQ(rec.rpm, 1800);
   EXPECT_EQ(rec.rpm_source, "flag");
   options.fs_hz = -1;
-  EXPECT_THAT(ReadError(RecordPath("130"), options), HasSubstr("--fs_hz=-1 must be a positive"));
+  EXPECT_THAT(ReadError(RecordPath("130"), options), HasSubstr("option fs_hz=-1 must be a positive"));
   options.fs_hz = 0;
   options.rpm = std::numeric_limits<double>::quiet_NaN();
-  EXPECT_THAT(ReadError(RecordPath("130"), options), HasSubstr("--rpm=nan must be a positive"));
+  EXPECT_THAT(ReadError(RecordPath("130"), options), HasSubstr("option rpm=nan must be a positive"));
 }
 
 TEST_F(RecordingTest, ChannelsBySuffix) {
@@ -537,7 +537,7 @@ TEST_F(RecordingTest, RateMissingForARecordNotInTheCatalogue) {
   const std::string error = ReadError(Path("4242.mat"), Options());
   EXPECT_THAT(error, HasSubstr("sampling rate unknown: record '4242' (from variable "
                                "'X4242_DE_time') is not in the CWRU catalogue"));
-  EXPECT_THAT(error, HasSubstr("pass --fs_hz=RATE or write '" + Path("4242.mat.yaml") +
+  EXPECT_THAT(error, HasSubstr("pass option fs_hz=RATE or write '" + Path("4242.mat.yaml") +
                                "' with 'fs_hz: RATE'"));
   // A sidecar under the other name is pointed out.
   WriteText("4242.yaml", "fs_hz: 12000\n");
@@ -619,7 +619,7 @@ TEST_F(RecordingTest, FileWithSeveralRecordsNeedsAChoice) {
                            nullptr));
   EXPECT_THAT(ReadError(Path("two.mat"), Options()),
               HasSubstr("it holds the variables of several records (98, 99); choose one with "
-                        "--record"));
+                        "option record"));
   ReadOptions options = Options();
   options.record = "099";
   Recording rec;
@@ -726,7 +726,7 @@ TEST_F(RecordingTest, CsvWithoutHeader) {
   WriteText("plain.csv", "0.1\n-0.2\n0.3\n0.4\n");
   const std::string error = ReadError(Path("plain.csv"), Options());
   EXPECT_THAT(error, HasSubstr("sampling rate unknown: the file has no time column (header "
-                               "'time_s' or 't'); pass --fs_hz=RATE or write '" +
+                               "'time_s' or 't'); pass option fs_hz=RATE or write '" +
                                Path("plain.csv.yaml") + "' with 'fs_hz: RATE'"));
   ReadOptions options = Options();
   options.fs_hz = 12000;
@@ -748,10 +748,10 @@ TEST_F(RecordingTest, CsvWithoutHeader) {
   options.column = "3";
   EXPECT_THAT(
       ReadError(Path("two.csv"), options),
-      HasSubstr("--column=3 is not a column number (1..2); the columns: column 1, column 2"));
+      HasSubstr("option column=3 is not a column number (1..2); the columns: column 1, column 2"));
   options.column = "accel";
   EXPECT_THAT(ReadError(Path("two.csv"), options),
-              HasSubstr("no column 'accel' (--column); the columns: column 1, column 2 (the file "
+              HasSubstr("no column 'accel' (option column); the columns: column 1, column 2 (the file "
                         "has no header line: give a column number)"));
 }
 
@@ -773,7 +773,7 @@ TEST_F(RecordingTest, CsvColumnChoiceAndErrors) {
   EXPECT_EQ(rec.channel, "FE");
   options.column = "ba_g";
   EXPECT_THAT(ReadError(Path("multi.csv"), options),
-              HasSubstr("no column 'ba_g' (--column); the columns: 't' (column 1), 'de_g' (column "
+              HasSubstr("no column 'ba_g' (option column); the columns: 't' (column 1), 'de_g' (column "
                         "2), 'fe_g' (column 3)"));
   WriteText("multi.csv.yaml", "channel: DR\n");
   options.column = "";
@@ -789,7 +789,7 @@ TEST_F(RecordingTest, CsvNonUniformTimeColumn) {
   const std::string error = ReadError(Path("jitter.csv"), Options());
   EXPECT_THAT(error, HasSubstr("the time column 'time_s' (column 1) is not uniform: the step from "
                                "row 2 to 3 (1-based data rows) is 0.0015 s"));
-  EXPECT_THAT(error, HasSubstr("pass --fs_hz=RATE"));
+  EXPECT_THAT(error, HasSubstr("pass option fs_hz=RATE"));
   ReadOptions options = Options();
   options.fs_hz = 1000;
   Recording rec;

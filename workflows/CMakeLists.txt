@@ -7,6 +7,8 @@ add_library(bearingcal_workflows
   calibration_job.cc
   diagnosis.cc
   batch_manifest.cc
+  batch_runner.cc
+  config_check.cc
 )
 add_library(bearingcal::workflows ALIAS bearingcal_workflows)
 target_include_directories(bearingcal_workflows PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)

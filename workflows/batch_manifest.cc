@@ -176,8 +176,9 @@ bool ParseShard(const std::string& spec, int* index, int* count, std::string* er
   char tail = 0;
   if (std::sscanf(spec.c_str(), "%d/%d%c", &i, &n, &tail) != 2 || n < 1 || n > 100000 || i < 1 ||
       i > n) {
-    *error = "--shard='" + spec + "' must be I/N with 1 <= I <= N (e.g. --shard=2/8; in a Slurm "
-             "array: --shard=${SLURM_ARRAY_TASK_ID}/${SLURM_ARRAY_TASK_COUNT} with --array=1-N)";
+    *error = "option shard='" + spec + "' must be I/N with 1 <= I <= N (e.g. option shard=2/8; in a "
+             "Slurm array: option shard=${SLURM_ARRAY_TASK_ID}/${SLURM_ARRAY_TASK_COUNT} with "
+             "sbatch --array=1-N)";
     return false;
   }
   *index = i;

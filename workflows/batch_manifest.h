@@ -1,4 +1,4 @@
-// Batch manifests (`bearingcal batch`, app/batch.h, which documents the layout and the runner;
+// Batch manifests (`bearingcal batch`; workflows/batch_runner.h documents the layout and the runner;
 // docs/configs.md has every key): the items to run, each with its kind and files, and the split of
 // a manifest into shards for a cluster's job array.
 #ifndef BEARINGCAL_WORKFLOWS_BATCH_MANIFEST_H_

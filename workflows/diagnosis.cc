@@ -32,6 +32,30 @@ bool DiagnoseRecording(const Recording& rec, const BearingGeometry& bearing,
   return DiagnoseRecordingInBlocks(rec, 1, nullptr, bearing, options, out, error);
 }
 
+namespace {
+
+// The band of `spec` ("protrugram", "kurtogram" or "fixed:LO:HI") on the signal x of `rec`.
+bool SelectBand(const std::vector<double>& x, const Recording& rec, const std::string& spec,
+                double ses_max_hz, BandSelection* band, std::string* error) {
+  std::string method, why;
+  double lo = 0.0, hi = 0.0;
+  if (!ParseBandSpec(spec, &method, &lo, &hi, error)) return false;
+  bool ok = false;
+  if (method == "protrugram") {
+    ProtrugramOptions po;
+    po.envelope_max_hz = ses_max_hz;
+    ok = SelectBandProtrugram(x, rec.fs_hz, po, band, &why);
+  } else if (method == "kurtogram") {
+    ok = SelectBandKurtogram(x, rec.fs_hz, KurtogramOptions(), band, &why);
+  } else {
+    ok = FixedBand(lo, hi, rec.fs_hz, band, &why);
+  }
+  if (!ok && error) *error = rec.source + ": band selection (" + method + "): " + why;
+  return ok;
+}
+
+}  // namespace
+
 bool DiagnoseRecordingInBlocks(const Recording& rec, int blocks, const BlockReader& next_block,
                                const BearingGeometry& bearing, const DiagnoseOptions& options,
                                DiagnoseResult* out, std::string* error) {
@@ -43,13 +67,13 @@ bool DiagnoseRecordingInBlocks(const Recording& rec, int blocks, const BlockRead
   if (!options.IsValid(error)) return false;
   if (!(rec.rpm > 0.0)) {
     if (error) {
-      *error = rec.source + ": the shaft speed is unknown (no X<rec>RPM in the file and no --rpm); "
-                            "give --rpm=R";
+      *error = rec.source + ": the shaft speed is unknown (no X<rec>RPM in the file and no option rpm); "
+                            "give option rpm=R";
     }
     return false;
   }
   if (!(rec.fs_hz > 0.0)) {
-    if (error) *error = rec.source + ": the sampling rate is unknown; give --fs_hz=F";
+    if (error) *error = rec.source + ": the sampling rate is unknown; give option fs_hz=F";
     return false;
   }
   *out = DiagnoseResult();
@@ -71,7 +95,7 @@ bool DiagnoseRecordingInBlocks(const Recording& rec, int blocks, const BlockRead
     std::ostringstream m;
     m << rec.source << ": at " << rec.rpm << " rpm the fault frequencies (up to " << top
       << " Hz) are too close to the Nyquist frequency " << nyquist << " Hz of a " << rec.fs_hz
-      << " Hz record for envelope analysis; check --fs_hz and --rpm";
+      << " Hz record for envelope analysis; check option fs_hz and option rpm";
     if (error) *error = m.str();
     return false;
   }
@@ -82,24 +106,8 @@ bool DiagnoseRecordingInBlocks(const Recording& rec, int blocks, const BlockRead
   // Band selection on the (optionally pre-whitened) signal.
   std::vector<double> x = rec.samples;
   if (options.prewhiten) x = CepstrumPrewhiten(x);
-  std::string method;
-  double lo = 0.0, hi = 0.0;
-  if (!ParseBandSpec(options.band, &method, &lo, &hi, error)) return false;
+  if (!SelectBand(x, rec, options.band, ses_max, &out->band, error)) return false;
   std::string why;
-  bool ok = false;
-  if (method == "protrugram") {
-    ProtrugramOptions po;
-    po.envelope_max_hz = ses_max;
-    ok = SelectBandProtrugram(x, rec.fs_hz, po, &out->band, &why);
-  } else if (method == "kurtogram") {
-    ok = SelectBandKurtogram(x, rec.fs_hz, KurtogramOptions(), &out->band, &why);
-  } else {
-    ok = FixedBand(lo, hi, rec.fs_hz, &out->band, &why);
-  }
-  if (!ok) {
-    if (error) *error = rec.source + ": band selection (" + method + "): " + why;
-    return false;
-  }
   EnvelopeOptions eo;
   eo.band_lo_hz = out->band.lo_hz;
   eo.band_hi_hz = out->band.hi_hz;
