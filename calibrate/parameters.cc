@@ -28,6 +28,14 @@ int Field(ParameterId id) {
 
 }  // namespace
 
+bool PathModeParameter(ParameterId id, int* mode, int* quantity) {
+  const int i = static_cast<int>(id) - static_cast<int>(ParameterId::kPathMode1Frequency);
+  if (i < 0 || i >= 3 * kMaxPathModes) return false;
+  *mode = i / 3;
+  *quantity = i % 3;
+  return true;
+}
+
 const std::vector<ParameterInfo>& AllParameters() {
   static const std::vector<ParameterInfo> kAll = {
       {ParameterId::kResonatorFrequency, "resonator_frequency_hz", "Hz", true,
@@ -53,6 +61,30 @@ const std::vector<ParameterInfo>& AllParameters() {
       {ParameterId::kRadialLoad, "radial_load", "N", true, "radial load"},
       {ParameterId::kSensorGain, "sensor_gain", "1", true,
        "factor on the simulated acceleration (not physics)"},
+      {ParameterId::kPathMode1Frequency, "path_mode1_frequency_hz", "Hz", true,
+       "natural frequency of transfer-path mode 1"},
+      {ParameterId::kPathMode1DampingRatio, "path_mode1_damping_ratio", "1", true,
+       "damping ratio of transfer-path mode 1"},
+      {ParameterId::kPathMode1Mass, "path_mode1_mass_kg", "kg", true,
+       "effective modal mass of transfer-path mode 1 at the sensor"},
+      {ParameterId::kPathMode2Frequency, "path_mode2_frequency_hz", "Hz", true,
+       "natural frequency of transfer-path mode 2"},
+      {ParameterId::kPathMode2DampingRatio, "path_mode2_damping_ratio", "1", true,
+       "damping ratio of transfer-path mode 2"},
+      {ParameterId::kPathMode2Mass, "path_mode2_mass_kg", "kg", true,
+       "effective modal mass of transfer-path mode 2 at the sensor"},
+      {ParameterId::kPathMode3Frequency, "path_mode3_frequency_hz", "Hz", true,
+       "natural frequency of transfer-path mode 3"},
+      {ParameterId::kPathMode3DampingRatio, "path_mode3_damping_ratio", "1", true,
+       "damping ratio of transfer-path mode 3"},
+      {ParameterId::kPathMode3Mass, "path_mode3_mass_kg", "kg", true,
+       "effective modal mass of transfer-path mode 3 at the sensor"},
+      {ParameterId::kPathMode4Frequency, "path_mode4_frequency_hz", "Hz", true,
+       "natural frequency of transfer-path mode 4"},
+      {ParameterId::kPathMode4DampingRatio, "path_mode4_damping_ratio", "1", true,
+       "damping ratio of transfer-path mode 4"},
+      {ParameterId::kPathMode4Mass, "path_mode4_mass_kg", "kg", true,
+       "effective modal mass of transfer-path mode 4 at the sensor"},
   };
   return kAll;
 }
@@ -168,6 +200,13 @@ double CurrentValue(ParameterId id, const ModelParameters<double>& p,
       return p.radial_load_n;
     case ParameterId::kSensorGain:
       return 1.0;
+    default:
+      break;
+  }
+  int mode = 0, quantity = 0;
+  if (PathModeParameter(id, &mode, &quantity)) {
+    const PathMode<double>& m = p.path_modes[mode];
+    return quantity == 0 ? m.frequency_hz : quantity == 1 ? m.damping_ratio : m.modal_mass_kg;
   }
   return 0.0;
 }
@@ -248,8 +287,14 @@ void ApplyParameters(const std::vector<FreeParameter>& free, const T* values,
       case ParameterId::kSensorGain:
         *sensor_gain = v;
         break;
-      default:
+      default: {
+        int mode = 0, quantity = 0;
+        if (PathModeParameter(free[i].id, &mode, &quantity)) {
+          PathMode<T>& m = out->path_modes[mode];
+          (quantity == 0 ? m.frequency_hz : quantity == 1 ? m.damping_ratio : m.modal_mass_kg) = v;
+        }
         break;
+      }
     }
   }
 }

@@ -17,6 +17,9 @@
 //   radial_load              N       the load of LoadMode (bearing load or shaft force)
 //   sensor_gain              –       a factor on the simulated acceleration (not physics: the
 //                                    report says so when it is freed)
+//   path_mode<k>_frequency_hz Hz     f_k of transfer-path mode k = 1…4 (sensor output: path)
+//   path_mode<k>_damping_ratio –     ζ_k of that mode
+//   path_mode<k>_mass_kg     kg      m_k, its effective modal mass at the sensor
 // When both resonator_frequency_hz and resonator_stiffness (or damping ratio and damping) are
 // free, the configuration is refused: they set the same field.
 //
@@ -54,7 +57,24 @@ enum class ParameterId {
   kDefectDepth,
   kRadialLoad,
   kSensorGain,
+  // The modes of the transfer path (sensor output: path; model/transfer_path.h), in this order.
+  kPathMode1Frequency,
+  kPathMode1DampingRatio,
+  kPathMode1Mass,
+  kPathMode2Frequency,
+  kPathMode2DampingRatio,
+  kPathMode2Mass,
+  kPathMode3Frequency,
+  kPathMode3DampingRatio,
+  kPathMode3Mass,
+  kPathMode4Frequency,
+  kPathMode4DampingRatio,
+  kPathMode4Mass,
 };
+
+// For a path-mode parameter: its mode (0-based) and quantity (0 frequency, 1 damping ratio,
+// 2 modal mass); false for the others.
+bool PathModeParameter(ParameterId id, int* mode, int* quantity);
 
 struct ParameterInfo {
   ParameterId id;

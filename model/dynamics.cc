@@ -62,6 +62,22 @@ bool ModelParameters<T>::IsValid(std::string* error) const {
     msg << "friction coefficient " << ScalarValue(friction_coefficient)
         << " is not a lubricated contact (EHL traction is 0.001–0.1)";
   } else if (ok) {
+    for (int k = 0; k < kMaxPathModes; ++k) {
+      const PathMode<T>& m = path_modes[k];
+      const double zeta = ScalarValue(m.damping_ratio);
+      const std::string name = "path mode " + std::to_string(k + 1);
+      if (!CheckPositive(m.frequency_hz, (name + " frequency").c_str(), "Hz", &msg) ||
+          !CheckPositive(m.modal_mass_kg, (name + " modal mass").c_str(), "kg", &msg)) {
+        if (error != nullptr) *error = msg.str();
+        return false;
+      }
+      if (!(zeta > 0.0 && zeta < 1.0)) {
+        msg << name << " damping ratio " << zeta
+            << " must lie in (0, 1) (structural modes: 0.002–0.1)";
+        if (error != nullptr) *error = msg.str();
+        return false;
+      }
+    }
     return true;
   }
   if (error != nullptr) *error = msg.str();
@@ -98,6 +114,18 @@ bool ModelSetup::IsValid(std::string* error) const {
   }
   if (!std::isfinite(entrainment_speed_m_s) || !std::isfinite(damping_excitation_rad_s)) {
     if (error) *error = "entrainment speed and damping excitation must be finite";
+    return false;
+  }
+  const bool path = sensor == SensorOutput::kTransferPath;
+  if (path && !(path_modes >= 1 && path_modes <= kMaxPathModes)) {
+    if (error) {
+      *error = "the transfer-path sensor needs 1 to " + std::to_string(kMaxPathModes) +
+               " path modes (got " + std::to_string(path_modes) + ")";
+    }
+    return false;
+  }
+  if (!path && path_modes != 0) {
+    if (error) *error = "path modes are given but the sensor is not the transfer path";
     return false;
   }
   return true;

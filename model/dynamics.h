@@ -47,6 +47,7 @@
 #include "model/bearing.h"
 #include "model/defect.h"
 #include "model/ehl.h"
+#include "model/transfer_path.h"
 
 namespace bearingcal {
 
@@ -82,16 +83,22 @@ struct ModelParameters {
   // LoadMode::kBearingLoad: the load the bearing carries at static equilibrium;
   // LoadMode::kShaftForce: the external downward force W on the shaft. N.
   T radial_load_n = T(500.0);
+  // The modes of the transfer path to the sensor (model/transfer_path.h); the first
+  // ModelSetup::path_modes are used when the sensor is SensorOutput::kTransferPath.
+  std::array<PathMode<T>, kMaxPathModes> path_modes{};
 
   template <typename U>
   ModelParameters<U> Cast() const;
-  // Positive masses and stiffnesses, non-negative damping, clearance, friction and depth.
+  // Positive masses and stiffnesses, non-negative damping, clearance, friction and depth; path
+  // modes with f > 0, 0 < ζ < 1 and m > 0.
   bool IsValid(std::string* error) const;
 };
 
 enum class FilmModel { kOff, kReferenceLoad, kExact };
 enum class LoadMode { kBearingLoad, kShaftForce };
-enum class SensorOutput { kResonatorAcceleration, kPedestalAcceleration };
+// What the simulated sensor reads: the unit resonator's acceleration ÿ_b (the paper's), the
+// pedestal's ÿ_p, or the transfer path's response to the bearing force f_y on the housing.
+enum class SensorOutput { kResonatorAcceleration, kPedestalAcceleration, kTransferPath };
 
 // Everything about the model that is not differentiated: geometry, speed, lubricant, defect,
 // switches. Filled from a run config.
@@ -117,6 +124,9 @@ struct ModelSetup {
   // Angle of ball 1 at t = 0, rad.
   double initial_cage_angle_rad = 0.0;
   SensorOutput sensor = SensorOutput::kResonatorAcceleration;
+  // The number of path modes (ModelParameters::path_modes) the kTransferPath sensor sums, in
+  // [1, kMaxPathModes] for that sensor, 0 for the others.
+  int path_modes = 0;
 
   bool IsValid(std::string* error) const;
 };
@@ -261,6 +271,11 @@ ModelParameters<U> ModelParameters<T>::Cast() const {
   out.friction_coefficient = U(friction_coefficient);
   out.defect_depth_m = U(defect_depth_m);
   out.radial_load_n = U(radial_load_n);
+  for (int k = 0; k < kMaxPathModes; ++k) {
+    out.path_modes[k].frequency_hz = U(path_modes[k].frequency_hz);
+    out.path_modes[k].damping_ratio = U(path_modes[k].damping_ratio);
+    out.path_modes[k].modal_mass_kg = U(path_modes[k].modal_mass_kg);
+  }
   return out;
 }
 

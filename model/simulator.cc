@@ -211,6 +211,11 @@ ModelParameters<double> ParameterValues(const ModelParameters<T>& p) {
   v.friction_coefficient = ScalarValue(p.friction_coefficient);
   v.defect_depth_m = ScalarValue(p.defect_depth_m);
   v.radial_load_n = ScalarValue(p.radial_load_n);
+  for (int k = 0; k < kMaxPathModes; ++k) {
+    v.path_modes[k].frequency_hz = ScalarValue(p.path_modes[k].frequency_hz);
+    v.path_modes[k].damping_ratio = ScalarValue(p.path_modes[k].damping_ratio);
+    v.path_modes[k].modal_mass_kg = ScalarValue(p.path_modes[k].modal_mass_kg);
+  }
   return v;
 }
 
@@ -257,6 +262,24 @@ bool Simulate(const ModelSetup& setup, const ModelParameters<T>& params,
   const double horizon = (periods + 1) * t_out;
   BallKinematics kin(setup, horizon);
   BearingDynamics<T> dyn(setup, params, result->prepared.derived);
+  // The transfer path: its modes driven by the bearing force f_y on the housing, sampled on the
+  // filter grid; a mode the anti-alias filter removes could not be seen by the sensor.
+  const bool path = setup.sensor == SensorOutput::kTransferPath;
+  if (path) {
+    const double passband_hz = 0.5 * options.output_fs_hz * options.antialias_passband_fraction;
+    for (int k = 0; k < setup.path_modes; ++k) {
+      const double f = ScalarValue(params.path_modes[k].frequency_hz);
+      if (!(f < passband_hz)) {
+        std::ostringstream m;
+        m << "path mode " << k + 1 << " at " << f << " Hz lies above the passband of the "
+          << options.output_fs_hz << " Hz output (" << passband_hz
+          << " Hz): the sensor's signal would not hold it; lower the mode or raise the output rate";
+        if (error) *error = m.str();
+        return false;
+      }
+    }
+  }
+  ModalPath<T> modal(params.path_modes.data(), path ? setup.path_modes : 0, t_out / mc);
   result->output_fs_hz = options.output_fs_hz;
   result->acceleration.reserve(samples);
   const double limit = 0.5 * setup.geometry.ball_diameter_m;
@@ -303,15 +326,17 @@ bool Simulate(const ModelSetup& setup, const ModelParameters<T>& params,
         t = t_period + s * h;
         kin.Evaluate(t + 0.5 * h, frame_mid);
         kin.Evaluate(t + h, frame_b);
-        want_forces = options.record_contact_force && k >= transient_samples;
+        const bool record = options.record_contact_force && k >= transient_samples;
+        want_forces = path || record;
         Rk4Step(system, t, h, &x, &k1);
         ++steps;
-        if (want_forces) {
+        if (record) {
           result->contact_force_n.push_back(-ScalarValue(forces.fy));
           result->loaded_balls.push_back(forces.loaded_balls);
           result->contact_force_time_s.push_back(t - t_first);
         }
-        if (s % push_every == 0 && decimator.Push(dyn.SensorAcceleration(k1))) {
+        if (s % push_every == 0 &&
+            decimator.Push(path ? modal.Push(forces.fy) : dyn.SensorAcceleration(k1))) {
           result->acceleration.push_back(decimator.output());
           if (!ValidState(x, limit)) {
             if (error) *error = DivergenceMessage(t, result->step);
@@ -350,7 +375,7 @@ bool Simulate(const ModelSetup& setup, const ModelParameters<T>& params,
           result->contact_force_time_s.push_back(tt - t_first);
         }
         ++n_out;
-        if (decimator.Push(dyn.SensorAcceleration(d))) {
+        if (decimator.Push(path ? modal.Push(forces.fy) : dyn.SensorAcceleration(d))) {
           result->acceleration.push_back(decimator.output());
           if (!diverged && !ValidState(xs, limit)) {
             diverged = true;

@@ -26,7 +26,9 @@ json SimulationJson(const RunConfig& run, const SimulationResult<double>& result
   j["rpm"] = run.setup.shaft_rpm;
   j["output"] = facts.output;
   j["output_unit"] = facts.output_unit;
-  j["sensor"] = run.setup.sensor == SensorOutput::kResonatorAcceleration ? "resonator" : "pedestal";
+  j["sensor"] = run.setup.sensor == SensorOutput::kResonatorAcceleration ? "resonator"
+                : run.setup.sensor == SensorOutput::kTransferPath        ? "path"
+                                                                          : "pedestal";
   j["bearing_load_n"] = pm.bearing_load_n;
   j["shaft_force_n"] = pm.shaft_force_n;
   j["load_mode"] = run.setup.load_mode == LoadMode::kBearingLoad ? "bearing_load" : "shaft_force";

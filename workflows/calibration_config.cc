@@ -7,6 +7,7 @@
 #include <limits>
 #include <sstream>
 
+#include "base/strings.h"
 #include "data/file_util.h"
 #include "data/recording.h"
 #include "data/yaml_config.h"
@@ -142,6 +143,33 @@ void ReadSolveOptions(YamlMap& cal, CalibrationConfig* config, ConfigErrors& err
   if (!f.IsValid(&why)) errors.Add(cal.Where() + ": " + why);
 }
 
+// A path-mode parameter needs the model's sensor to be the path with that mode, and a frequency's
+// upper bound below the output's passband edge (the simulator refuses a mode above it).
+void CheckPathModeParameter(const FreeParameter& fp, const std::string& where,
+                            const RunConfig& model, ConfigErrors& errors) {
+  int mode = 0, quantity = 0;
+  if (!PathModeParameter(fp.id, &mode, &quantity)) return;
+  if (model.setup.sensor != SensorOutput::kTransferPath || mode >= model.setup.path_modes) {
+    errors.Add(where + ": parameter '" + fp.name + "' frees path mode " +
+               std::to_string(mode + 1) + ", but the model has " +
+               std::to_string(model.setup.path_modes) +
+               " path modes; give the run config's sensor output: path with path_modes, or "
+               "remove the parameter");
+    return;
+  }
+  const SimulationOptions& o = model.simulation;
+  const double edge_hz = 0.5 * o.output_fs_hz * o.antialias_passband_fraction;
+  if (quantity == 0 && !(fp.upper < edge_hz)) {
+    errors.Add(where + ": parameter '" + fp.name + "': upper bound " + Fixed(fp.upper, 0) +
+               " Hz lies above " + Fixed(edge_hz, 0) + " Hz, the passband edge of the " +
+               Fixed(o.output_fs_hz, 0) + " Hz output; lower it below that");
+  }
+  if (quantity == 1 && !(fp.upper < 1.0)) {
+    errors.Add(where + ": parameter '" + fp.name + "': upper bound " + Fixed(fp.upper, 3) +
+               " must be below 1 (an underdamped mode; structural modes: 0.002-0.1)");
+  }
+}
+
 // calibration.parameters: the free parameters with bounds, and the profiled names among them.
 void ReadParameters(YamlMap& cal, CalibrationConfig* config, ConfigErrors& errors) {
   SolveOptions& s = config->solve;
@@ -166,6 +194,8 @@ void ReadParameters(YamlMap& cal, CalibrationConfig* config, ConfigErrors& error
         const double initial = spec.has_initial ? spec.initial : 0.5 * (spec.lower + spec.upper);
         if (!MakeFreeParameter(spec.name, initial, spec.lower, spec.upper, spec.where, &fp, &why)) {
           errors.Add(why);
+        } else {
+          CheckPathModeParameter(fp, spec.where, config->model, errors);
         }
       }
       config->parameters.push_back(spec);

@@ -2,9 +2,11 @@
 
 #include <cmath>
 #include <filesystem>
+#include <algorithm>
 #include <limits>
 #include <sstream>
 
+#include "base/strings.h"
 #include "data/yaml_config.h"
 #include "model/contact.h"
 #include "model/defect.h"
@@ -337,11 +339,41 @@ void ReadSensor(YamlMap& top, RunConfig* c, ConfigErrors* errors) {
   YamlMap sensor;
   if (top.GetMap("sensor", &sensor, errors, false)) {
     std::string output = "resonator", unit = "m_s2";
-    sensor.GetChoice("output", {"resonator", "pedestal"}, &output, errors, false);
+    sensor.GetChoice("output", {"resonator", "pedestal", "path"}, &output, errors, false,
+                     "resonator (the paper's unit resonator), pedestal, or path (the modes of "
+                     "path_modes driven by the bearing force)");
     sensor.GetChoice("unit", {"m_s2", "g"}, &unit, errors, false);
     s.sensor = output == "pedestal" ? SensorOutput::kPedestalAcceleration
+               : output == "path"   ? SensorOutput::kTransferPath
                                     : SensorOutput::kResonatorAcceleration;
     c->output_in_g = unit == "g";
+    std::vector<YamlMap> modes;
+    const bool listed = sensor.GetMapList("path_modes", &modes, errors, false) || !modes.empty();
+    if (s.sensor == SensorOutput::kTransferPath) {
+      if (modes.empty() || static_cast<int>(modes.size()) > kMaxPathModes) {
+        errors->Add(At(sensor, listed ? "path_modes" : "output") + ": output: path needs 1 to " +
+                    std::to_string(kMaxPathModes) + " path_modes (got " +
+                    std::to_string(modes.size()) +
+                    "), e.g. path_modes: [{frequency_hz: 2850, damping_ratio: 0.02, "
+                    "modal_mass_kg: 1.0}]");
+      }
+    } else if (!modes.empty()) {
+      errors->Add(At(sensor, "path_modes") + ": path_modes apply to output: path only (the " +
+                  output + " sensor reads the 5-DOF model directly); set output: path or remove them");
+    }
+    for (size_t k = 0; k < modes.size() && static_cast<int>(k) < kMaxPathModes; ++k) {
+      PathMode<double>& m = p.path_modes[k];
+      modes[k].GetInRange("frequency_hz", &m.frequency_hz, 1.0, 1e6, true, "Hz", errors, true,
+                          "the mode's natural frequency, below the output's Nyquist frequency");
+      modes[k].GetInRange("damping_ratio", &m.damping_ratio, 0.0, 0.5, true, "", errors, true,
+                          "structural modes: 0.002-0.1");
+      modes[k].GetInRange("modal_mass_kg", &m.modal_mass_kg, 0.0, 1e4, true, "kg", errors, true,
+                          "the effective modal mass at the sensor");
+      modes[k].CheckUnknownKeys(errors);
+    }
+    if (s.sensor == SensorOutput::kTransferPath) {
+      s.path_modes = std::min(static_cast<int>(modes.size()), kMaxPathModes);
+    }
     sensor.CheckUnknownKeys(errors);
   }
 }
@@ -388,6 +420,31 @@ void ReadSimulation(YamlMap& top, RunConfig* c, ConfigErrors* errors) {
   }
 }
 
+// Each path mode below the passband edge of the output's anti-alias filter (above it the sensor's
+// signal cannot hold the mode: the simulator refuses it too).
+void CheckPathModesAgainstOutput(YamlMap& top, const RunConfig& c, ConfigErrors* errors) {
+  if (c.setup.sensor != SensorOutput::kTransferPath) return;
+  YamlMap sensor;
+  std::vector<YamlMap> modes;
+  if (!top.GetMap("sensor", &sensor, nullptr, false) ||
+      !sensor.GetMapList("path_modes", &modes, nullptr, false)) {
+    return;
+  }
+  const SimulationOptions& o = c.simulation;
+  const double edge_hz = 0.5 * o.output_fs_hz * o.antialias_passband_fraction;
+  for (int k = 0; k < c.setup.path_modes && k < static_cast<int>(modes.size()); ++k) {
+    const double f = c.params.path_modes[k].frequency_hz;
+    if (!(f < edge_hz)) {
+      errors->Add(At(modes[k], "frequency_hz") + " = " + Fixed(f, 0) + " Hz lies above " +
+                  Fixed(edge_hz, 0) + " Hz, the passband edge of the " +
+                  Fixed(o.output_fs_hz, 0) + " Hz output (" +
+                  Fixed(o.antialias_passband_fraction, 2) +
+                  " of its Nyquist frequency): the sensor's signal cannot hold that mode; lower "
+                  "it or raise simulation.output_fs_hz");
+    }
+  }
+}
+
 // A run config's sections after its bearing and rig, in the order of their messages.
 void ReadRun(YamlMap& top, RunConfig* c, ConfigErrors* errors) {
   ReadOperating(top, c, errors);
@@ -398,6 +455,7 @@ void ReadRun(YamlMap& top, RunConfig* c, ConfigErrors* errors) {
   ReadSlip(top, c, errors);
   ReadSensor(top, c, errors);
   ReadSimulation(top, c, errors);
+  CheckPathModesAgainstOutput(top, *c, errors);
 }
 
 }  // namespace
