@@ -70,8 +70,10 @@ class RecordEvaluator {
     const MeasuredFeatures& m = record.features;
     measured_ = m.line_db;
     measured_.insert(measured_.end(), m.shape_db.begin(), m.shape_db.end());
+    measured_.insert(measured_.end(), m.psd_db.begin(), m.psd_db.end());
     sigma_ = m.line_sigma_db;
     sigma_.insert(sigma_.end(), m.shape_sigma_db.begin(), m.shape_sigma_db.end());
+    sigma_.insert(sigma_.end(), m.psd_sigma_db.begin(), m.psd_sigma_db.end());
   }
 
   int num_residuals() const { return static_cast<int>(measured_.size()); }
@@ -377,6 +379,8 @@ RecordFit EvaluateFit(const CalibrationRecord& record, const std::vector<FreePar
   fit.measured_db = m.line_db;
   fit.sigma_db = m.line_sigma_db;
   fit.shape_measured_db = m.shape_db;
+  fit.psd_measured_db = m.psd_db;
+  const size_t J = m.shape_db.size();
   std::vector<double> f, nominal(n);
   for (int i = 0; i < n; ++i) {
     nominal[i] = CurrentValue(free[i].id, record.base, record.contact_stiffness_base);
@@ -384,11 +388,13 @@ RecordFit EvaluateFit(const CalibrationRecord& record, const std::vector<FreePar
   std::string why;
   if (e.Features(nominal.data(), &f, &why)) {
     fit.nominal_db.assign(f.begin(), f.begin() + K);
-    fit.shape_nominal_db.assign(f.begin() + K, f.end());
+    fit.shape_nominal_db.assign(f.begin() + K, f.begin() + K + J);
+    fit.psd_nominal_db.assign(f.begin() + K + J, f.end());
   }
   if (e.Features(fitted.data(), &f, &why)) {
     fit.calibrated_db.assign(f.begin(), f.begin() + K);
-    fit.shape_calibrated_db.assign(f.begin() + K, f.end());
+    fit.shape_calibrated_db.assign(f.begin() + K, f.begin() + K + J);
+    fit.psd_calibrated_db.assign(f.begin() + K + J, f.end());
   }
   if (!fit.nominal_db.empty() && !fit.calibrated_db.empty()) {
     std::vector<double> sum(K, 0.0);
@@ -686,9 +692,9 @@ void SegmentBootstrap(const std::vector<CalibrationRecord>& records,
         const std::vector<double>& f = m.segment_features[pick(rng)];
         for (size_t i = 0; i < mean.size(); ++i) mean[i] += f[i] / S;
       }
-      const size_t K = m.line_db.size();
+      const size_t K = m.line_db.size(), J = m.shape_db.size();
       for (size_t i = 0; i < mean.size(); ++i) {
-        (i < K ? m.line_db[i] : m.shape_db[i - K]) = mean[i];
+        (i < K ? m.line_db[i] : i < K + J ? m.shape_db[i - K] : m.psd_db[i - K - J]) = mean[i];
       }
     }
     const Problem p(resampled, free, features, options);

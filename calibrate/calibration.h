@@ -150,6 +150,8 @@ struct RecordFit {
   std::string name;
   std::vector<double> measured_db, nominal_db, calibrated_db, sigma_db;  // line levels, K
   std::vector<double> shape_measured_db, shape_nominal_db, shape_calibrated_db;
+  // The spectrum's band levels (FeatureOptions::psd_bands; empty without them).
+  std::vector<double> psd_measured_db, psd_nominal_db, psd_calibrated_db;
   double gap_rms_nominal_db = 0, gap_rms_calibrated_db = 0;  // over the K line levels
   // Attribution of the change nominal → calibrated, one parameter at a time: attribution_db[j][k]
   // is the change of line level k when parameter j alone moves from its nominal to its fitted

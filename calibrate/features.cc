@@ -10,7 +10,9 @@
 #include "calibrate/features.h"
 #include "base/error.h"
 #include "model/scalar.h"
+#include "signal/fft.h"
 #include "signal/quality.h"
+#include "signal/spectrum.h"
 
 namespace bearingcal {
 namespace {
@@ -109,6 +111,52 @@ std::vector<T> PowersToFeatures(const std::vector<T>& p, const std::vector<doubl
   return f;
 }
 
+template <typename T>
+std::vector<T> SpectrumBandPowers(const std::vector<T>& x, double fs_hz,
+                                  const std::vector<double>& edges_hz) {
+  using Channels = ScalarChannels<T>;
+  const int n = static_cast<int>(x.size());
+  const RealFft& fft = CachedRealFft(n);
+  const std::vector<double>& w = CachedWindow(WindowKind::kHann, n);
+  std::vector<double> in(n);
+  std::vector<std::vector<std::complex<double>>> spectra(Channels::kCount);
+  for (int c = 0; c < Channels::kCount; ++c) {
+    for (int j = 0; j < n; ++j) in[j] = w[j] * Channels::Get(x[j], c);
+    spectra[c].resize(n / 2 + 1);
+    fft.Forward(in.data(), spectra[c].data());
+  }
+  const double df = fs_hz / n;
+  std::vector<T> powers;
+  for (size_t b = 0; b + 1 < edges_hz.size(); b += 2) {
+    const long lo = std::max(1L, static_cast<long>(std::ceil(edges_hz[b] / df - 1e-9)));
+    const long hi = std::min(static_cast<long>(n / 2), static_cast<long>(std::ceil(edges_hz[b + 1] / df - 1e-9)));
+    T sum(0.0);
+    for (long k = lo; k < hi; ++k) {
+      T re(0.0), im(0.0);
+      for (int c = 0; c < Channels::kCount; ++c) {
+        Channels::Set(c, spectra[c][k].real(), &re);
+        Channels::Set(c, spectra[c][k].imag(), &im);
+      }
+      sum += re * re + im * im;
+    }
+    powers.push_back(sum);
+  }
+  return powers;
+}
+
+template <typename T>
+std::vector<T> CenteredDb(const std::vector<T>& powers) {
+  std::vector<T> f;
+  T mean(0.0);
+  for (const T& p : powers) {
+    f.push_back(Db(p));
+    mean += f.back();
+  }
+  if (!f.empty()) mean /= static_cast<double>(f.size());
+  for (T& v : f) v -= mean;
+  return f;
+}
+
 // The harmonic sum Σ_n a(n f) (a interpolated linearly) is largest at the tracked fundamental.
 double TrackFundamental(const EnvelopeSpectrum<double>& ses, double nominal_hz, int harmonics,
                         double slip) {
@@ -145,6 +193,12 @@ template bool SegmentPowers<Jet>(
     const std::vector<Jet>&, double, const EnvelopeOptions&,
     const std::vector<double>&, const FeatureOptions&, double,
     std::vector<Jet>*, std::vector<double>*, std::string*);
+template std::vector<double> SpectrumBandPowers<double>(const std::vector<double>&, double,
+                                                        const std::vector<double>&);
+template std::vector<Jet> SpectrumBandPowers<Jet>(const std::vector<Jet>&, double,
+                                                  const std::vector<double>&);
+template std::vector<double> CenteredDb<double>(const std::vector<double>&);
+template std::vector<Jet> CenteredDb<Jet>(const std::vector<Jet>&);
 template std::vector<double> PowersToFeatures<double>(const std::vector<double>&,
                                                       const std::vector<double>&, int);
 template std::vector<Jet> PowersToFeatures<Jet>(
@@ -152,7 +206,9 @@ template std::vector<Jet> PowersToFeatures<Jet>(
 
 }  // namespace features
 
+using features::CenteredDb;
 using features::PowersToFeatures;
+using features::SpectrumBandPowers;
 using features::SegmentPowers;
 using features::TrackFundamental;
 
@@ -170,6 +226,11 @@ bool FeatureOptions::IsValid(std::string* error) const {
     m << "calibration.noise_floor_db = " << floor_db << ": must lie in (0, 20) dB";
   } else if (!(slip_tolerance > 0.0 && slip_tolerance < 0.1)) {
     m << "calibration.slip_tolerance = " << slip_tolerance << ": must lie in (0, 0.1)";
+  } else if (psd_bands < 0 || psd_bands == 1 || psd_bands > 64) {
+    m << "calibration.psd_bands = " << psd_bands << ": must be 0 or lie in [2, 64]";
+  } else if (psd_bands > 0 && !(psd_lo_hz > 0 && psd_hi_hz > psd_lo_hz)) {
+    m << "calibration.psd_range_hz = [" << psd_lo_hz << ", " << psd_hi_hz
+      << "]: psd_bands needs a range 0 < lo < hi in Hz, e.g. psd_range_hz: [2000, 4500]";
   } else {
     return true;
   }
@@ -263,6 +324,19 @@ bool TrackAndShape(const std::string& where, const std::vector<double>& x, doubl
     return Fail(error, where + "envelope: " + why);
   }
   m.tracked_fault_hz = TrackFundamental(whole, fault_hz, o.harmonics, o.slip_tolerance);
+  if (o.psd_bands >= 2) {
+    if (!(o.psd_hi_hz <= 0.8 * 0.5 * m.fs_hz)) {
+      return Fail(error, where + "calibration.psd_range_hz reaches " + Num(o.psd_hi_hz) +
+                      " Hz, above 0.8 of the Nyquist frequency of a " + Num(m.fs_hz) +
+                      " Hz record (" + Num(0.4 * m.fs_hz) + " Hz), where the simulator's "
+                      "anti-alias filter acts; lower its upper end");
+    }
+    const double width = (o.psd_hi_hz - o.psd_lo_hz) / o.psd_bands;
+    for (int j = 0; j < o.psd_bands; ++j) {
+      m.psd_edges_hz.push_back(o.psd_lo_hz + j * width);
+      m.psd_edges_hz.push_back(o.psd_lo_hz + (j + 1) * width);
+    }
+  }
   if (o.shape_bands >= 2) {
     // J sub-bands of width W = max(B/J, 3 f) (an SES line at f needs a band wider than f),
     // centres evenly spaced across the band: overlapping when 3 f > B/J.
@@ -283,9 +357,9 @@ bool SegmentStatistics(const std::string& where, const std::vector<double>& x,
                        const FeatureOptions& o, MeasuredFeatures* mp, std::string* error) {
   MeasuredFeatures& m = *mp;
   std::string why;
-  const size_t nf = o.harmonics + (o.shape_bands >= 2 ? o.shape_bands : 0);
+  const size_t ns = o.harmonics + (o.shape_bands >= 2 ? o.shape_bands : 0);
+  const size_t nf = ns + m.psd_edges_hz.size() / 2;
   std::vector<double> sum(nf, 0.0), sum2(nf, 0.0), floor_sum(nf, 0.0), p, fl;
-  const std::vector<double> zeros(nf, 0.0);
   for (int s = 0; s < m.segments; ++s) {
     const std::vector<double> seg(x.begin() + static_cast<long>(s) * m.segment_samples,
                                   x.begin() + static_cast<long>(s + 1) * m.segment_samples);
@@ -293,7 +367,10 @@ bool SegmentStatistics(const std::string& where, const std::vector<double>& x,
                        &why)) {
       return Fail(error, where + "segment " + std::to_string(s) + ": " + why);
     }
-    const std::vector<double> f = PowersToFeatures(p, zeros, o.harmonics);
+    std::vector<double> f = PowersToFeatures(p, std::vector<double>(ns, 0.0), o.harmonics);
+    const std::vector<double> psd = CenteredDb(SpectrumBandPowers(seg, m.fs_hz, m.psd_edges_hz));
+    f.insert(f.end(), psd.begin(), psd.end());
+    fl.resize(nf, 0.0);
     EnvelopeSpectrum<double> seg_ses;
     if (ComputeEnvelopeSpectrum(seg, m.fs_hz, m.envelope, &seg_ses, &why)) {
       if (m.ses_mean.empty()) {
@@ -318,13 +395,17 @@ bool SegmentStatistics(const std::string& where, const std::vector<double>& x,
     // The simulated segment is one realisation too (slip jitter): its feature scatters as a
     // measured segment's does, so the residual's variance is s²/S (the measured mean) + s².
     const double sigma = std::max(std::sqrt(var * (1.0 + 1.0 / S)), o.floor_db);
-    m.floor_power.push_back(floor_sum[i] / S);
     if (static_cast<int>(i) < o.harmonics) {
+      m.floor_power.push_back(floor_sum[i] / S);
       m.line_db.push_back(mean);
       m.line_sigma_db.push_back(sigma);
-    } else {
+    } else if (i < ns) {
+      m.floor_power.push_back(floor_sum[i] / S);
       m.shape_db.push_back(mean);
       m.shape_sigma_db.push_back(sigma);
+    } else {
+      m.psd_db.push_back(mean);
+      m.psd_sigma_db.push_back(sigma);
     }
   }
   return true;
@@ -381,6 +462,10 @@ bool SimulatedFeatures(const std::vector<T>& x, const MeasuredFeatures& m,
     return false;
   }
   *features = PowersToFeatures(p, m.floor_power, options.harmonics);
+  if (!m.psd_edges_hz.empty()) {
+    const std::vector<T> psd = CenteredDb(SpectrumBandPowers(x, m.fs_hz, m.psd_edges_hz));
+    features->insert(features->end(), psd.begin(), psd.end());
+  }
   return true;
 }
 

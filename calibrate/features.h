@@ -29,6 +29,12 @@ struct FeatureOptions {
   double line_half_width_bins = 2.0;
   double floor_db = 0.25;
   double slip_tolerance = 0.02;
+  // The record's spectrum around the demodulation band (docs/model.md §9): the power of the
+  // signal itself (Hann periodogram of each segment) in L = psd_bands equal bands across
+  // [psd_lo_hz, psd_hi_hz], in dB about their mean. It is what pins the transfer path's mode
+  // frequencies and damping; 0: none.
+  int psd_bands = 0;
+  double psd_lo_hz = 0, psd_hi_hz = 0;
   bool IsValid(std::string* error) const;
 };
 
@@ -46,13 +52,15 @@ struct MeasuredFeatures {
   std::vector<double> line_db, line_sigma_db;    // K
   std::vector<double> shape_db, shape_sigma_db;  // J
   std::vector<double> shape_edges_hz;            // 2J: lo, hi of each sub-band
+  std::vector<double> psd_db, psd_sigma_db;      // L: the spectrum's band levels about their mean
+  std::vector<double> psd_edges_hz;              // 2L
   // Mean SES floor power under each feature's line window: added to the simulated (noise-free)
   // powers, so that measured and simulated features both read line + floor.
-  std::vector<double> floor_power;               // K + J
+  std::vector<double> floor_power;               // K + J (the spectrum's levels have none)
   // The SES of the band averaged over the segments (amplitudes, (m/s²)²), bins up to the
   // envelope's max_frequency_hz: what the report plots against the simulated ones.
   std::vector<double> ses_frequency_hz, ses_mean;
-  // Every segment's features (S × (K + J)), for the segment bootstrap.
+  // Every segment's features (S × (K + J + L)), for the segment bootstrap.
   std::vector<std::vector<double>> segment_features;
   // Segments left out because they hold a dropout or clipping (signal/quality.h): the band, the
   // tracked fundamental and every feature are taken on the others. `segments` counts the kept.
@@ -73,7 +81,7 @@ struct MeasuredFeatures {
 bool MeasureFeatures(const Recording& recording, double fault_hz, const FeatureOptions& options,
                      MeasuredFeatures* out, std::string* error);
 
-// The features (line levels then shape) of a simulated segment `x` (m/s², the record's rate)
+// The features (line levels, then shape, then the spectrum's band levels) of a simulated segment `x` (m/s², the record's rate)
 // whose fault fundamental is `fault_hz`, in the frozen band of `m`. T = double or Jet (model/scalar.h).
 template <typename T>
 bool SimulatedFeatures(const std::vector<T>& x, const MeasuredFeatures& m,
@@ -115,6 +123,16 @@ bool SegmentPowers(const std::vector<T>& x, double fs_hz, const EnvelopeOptions&
 template <typename T>
 std::vector<T> PowersToFeatures(const std::vector<T>& p, const std::vector<double>& floor, int K);
 
+// The power of x (Hann-windowed periodogram, Σ |X_k|² over the bins of each band) in each band
+// of `edges_hz` (lo, hi, lo, hi, …; bin k at k fs/n belongs to [lo, hi)). T = double or Jet.
+template <typename T>
+std::vector<T> SpectrumBandPowers(const std::vector<T>& x, double fs_hz,
+                                  const std::vector<double>& edges_hz);
+
+// Db of each power, minus their mean: a shape in dB.
+template <typename T>
+std::vector<T> CenteredDb(const std::vector<T>& powers);
+
 // The fundamental f in nominal_hz·[1 − slip, 1 + slip] (steps of δ/(4 harmonics)) that maximises
 // Σ_{n=1…harmonics} a(n f), a interpolated linearly between bins.
 double TrackFundamental(const EnvelopeSpectrum<double>& ses, double nominal_hz, int harmonics,
@@ -133,6 +151,12 @@ extern template bool SegmentPowers<Jet>(
     const std::vector<Jet>&, double, const EnvelopeOptions&,
     const std::vector<double>&, const FeatureOptions&, double,
     std::vector<Jet>*, std::vector<double>*, std::string*);
+extern template std::vector<double> SpectrumBandPowers<double>(const std::vector<double>&, double,
+                                                               const std::vector<double>&);
+extern template std::vector<Jet> SpectrumBandPowers<Jet>(const std::vector<Jet>&, double,
+                                                         const std::vector<double>&);
+extern template std::vector<double> CenteredDb<double>(const std::vector<double>&);
+extern template std::vector<Jet> CenteredDb<Jet>(const std::vector<Jet>&);
 extern template std::vector<double> PowersToFeatures<double>(const std::vector<double>&,
                                                              const std::vector<double>&, int);
 extern template std::vector<Jet> PowersToFeatures<Jet>(

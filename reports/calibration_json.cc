@@ -96,6 +96,11 @@ json CalibrationReportJson(const CalibrationConfig& config,
                 {"shape_measured_db", f.shape_measured_db},
                 {"shape_nominal_db", f.shape_nominal_db},
                 {"shape_calibrated_db", f.shape_calibrated_db}};
+    if (!f.psd_measured_db.empty()) {
+      rec["psd_measured_db"] = f.psd_measured_db;
+      rec["psd_nominal_db"] = f.psd_nominal_db;
+      rec["psd_calibrated_db"] = f.psd_calibrated_db;
+    }
     if (i < records.size()) {
       const MeasuredFeatures& m = records[i].features;
       rec["source"] = m.source;
@@ -179,6 +184,8 @@ json CalibrationReportJson(const CalibrationConfig& config,
        {{"family", config.features.family},
         {"harmonics", config.features.harmonics},
         {"shape_bands", config.features.shape_bands},
+        {"psd_bands", config.features.psd_bands},
+        {"psd_range_hz", {config.features.psd_lo_hz, config.features.psd_hi_hz}},
         {"segment_s", config.features.segment_s},
         {"noise_floor_db", config.features.floor_db}}},
   };

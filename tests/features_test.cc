@@ -161,6 +161,45 @@ TEST(PowersToFeaturesTest, LineLevelsInDbPlusTheFloorShapeLevelsAboutTheirMean) 
   EXPECT_NEAR(fj[2].v[1], -0.5 * 10.0 / std::log(10.0), 1e-12);
 }
 
+// Catches: the Hann window left out or taken as its power (not amplitude) gain, a band's upper
+// edge bin counted, amplitudes for powers, the shape's mean not removed, Jet derivative parts
+// transformed with the value's plan but not gathered.
+TEST(SpectrumBandPowersTest, TonesOnBinsReadTheirHannPowers) {
+  // Tones A cos(2π k₀ j/n) on exact bins: with the Hann window |X_k₀| = A n/4 and |X_k₀±1| = A n/8,
+  // so a band holding k₀ − 1 … k₀ + 1 reads (A n)² (1/16 + 2/64) = 3/32 (A n)².
+  const int n = 12000;
+  const double fs = 12000.0;
+  std::vector<double> x(n);
+  for (int j = 0; j < n; ++j) {
+    x[j] = 2.0 * std::cos(2 * M_PI * 3000.0 * j / n) + 0.5 * std::cos(2 * M_PI * 3500.0 * j / n);
+  }
+  const std::vector<double> edges = {2950.0, 3050.0, 3450.0, 3550.0, 4000.0, 4100.0};
+  const std::vector<double> p = features::SpectrumBandPowers(x, fs, edges);
+  ASSERT_EQ(p.size(), 3u);
+  EXPECT_NEAR(p[0], 3.0 / 32.0 * std::pow(2.0 * n, 2), 1e-6 * p[0]);
+  EXPECT_NEAR(p[1], 3.0 / 32.0 * std::pow(0.5 * n, 2), 1e-6 * p[1]);
+  EXPECT_LT(p[2], 1e-12 * p[0]);  // nothing at 4 kHz
+  // The upper edge is open: a band [2999, 3000) holds bin 2999 only: (A n/8)².
+  const std::vector<double> edge = features::SpectrumBandPowers(x, fs, {2999.0, 3000.0});
+  EXPECT_NEAR(edge[0], std::pow(2.0 * n / 8.0, 2), 1e-6 * edge[0]);
+  // The shape: 10 log10 of each power about their mean; the first two differ by 20 log10(4).
+  const std::vector<double> two(p.begin(), p.begin() + 2);
+  const std::vector<double> c = features::CenteredDb(two);
+  EXPECT_NEAR(c[0], 10.0 * std::log10(16.0) / 2.0, 1e-9);
+  EXPECT_NEAR(c[1], -10.0 * std::log10(16.0) / 2.0, 1e-9);
+  // Jets: d p₀ / dA₀ = 3/16 n² A₀ with A₀ = 2 the first derivative part.
+  std::vector<Jet> xj(n);
+  for (int j = 0; j < n; ++j) {
+    xj[j] = Jet(2.0, 0) * std::cos(2 * M_PI * 3000.0 * j / n) +
+            Jet(0.5, 1) * std::cos(2 * M_PI * 3500.0 * j / n);
+  }
+  const std::vector<Jet> pj = features::SpectrumBandPowers(xj, fs, edges);
+  EXPECT_NEAR(pj[0].a, p[0], 1e-9 * p[0]);
+  EXPECT_NEAR(pj[0].v[0], 3.0 / 16.0 * n * n * 2.0, 1e-6 * pj[0].v[0]);
+  EXPECT_NEAR(pj[0].v[1], 0.0, 1e-6 * pj[0].v[0]);
+  EXPECT_NEAR(pj[1].v[1], 3.0 / 16.0 * n * n * 0.5, 1e-6 * pj[1].v[1]);
+}
+
 FeatureOptions Options(int shape_bands) {
   FeatureOptions o;
   o.family = "bpfo";

@@ -76,6 +76,17 @@ void ReadSolveOptions(YamlMap& cal, CalibrationConfig* config, ConfigErrors& err
   cal.Get("band", &f.band, &errors, false);
   cal.GetInRange("segment_s", &f.segment_s, 0.2, 10.0, false, "s", &errors, false);
   cal.Get("shape_bands", &f.shape_bands, &errors, false);
+  cal.Get("psd_bands", &f.psd_bands, &errors, false);
+  std::vector<double> psd_range;
+  if (cal.Get("psd_range_hz", &psd_range, &errors, false)) {
+    if (psd_range.size() != 2) {
+      errors.Add(cal.Where("psd_range_hz") + ": calibration.psd_range_hz must be [lo, hi] in Hz, "
+                 "e.g. psd_range_hz: [2000, 4500]");
+    } else {
+      f.psd_lo_hz = psd_range[0];
+      f.psd_hi_hz = psd_range[1];
+    }
+  }
   cal.GetInRange("noise_floor_db", &f.floor_db, 0.0, 20.0, true, "dB", &errors, false);
   cal.GetInRange("slip_tolerance", &f.slip_tolerance, 0.0, 0.1, true, "", &errors, false);
   std::string derivatives = "autodiff";
