@@ -54,6 +54,11 @@ json CalibrationReportJson(const CalibrationConfig& config,
       bool covered = false;
       for (const ParameterEstimate& e : r.parameters) covered = covered || SharesField(e.spec.id, info.id);
       if (covered) continue;
+      int mode = 0, quantity = 0;  // the path's modes only where the model has them
+      if (PathModeParameter(info.id, &mode, &quantity) &&
+          mode >= records.front().setup.path_modes) {
+        continue;
+      }
       const double v = CurrentValue(info.id, records.front().base,
                                     records.front().contact_stiffness_base);
       params.push_back({{"name", info.name}, {"unit", info.unit}, {"free", false},
@@ -184,11 +189,13 @@ json CalibrationReportJson(const CalibrationConfig& config,
        {{"family", config.features.family},
         {"harmonics", config.features.harmonics},
         {"shape_bands", config.features.shape_bands},
-        {"psd_bands", config.features.psd_bands},
-        {"psd_range_hz", {config.features.psd_lo_hz, config.features.psd_hi_hz}},
         {"segment_s", config.features.segment_s},
         {"noise_floor_db", config.features.floor_db}}},
   };
+  if (config.features.psd_bands > 0) {
+    report["features"]["psd_bands"] = config.features.psd_bands;
+    report["features"]["psd_range_hz"] = {config.features.psd_lo_hz, config.features.psd_hi_hz};
+  }
   {
     json pairs = json::array(), dirs = json::array();
     for (const auto& [i, j] : u.strongly_correlated) {
