@@ -23,9 +23,9 @@ namespace bearingcal {
 namespace {
 
 
-// The model's fault fundamental of `family` at the setup's speed.
+// The model's fault fundamental of `family` at the setup's speed and mean cage slip.
 double ModelFaultHz(const ModelSetup& setup, const std::string& family) {
-  const FaultFrequencies f = ComputeFaultFrequencies(setup.geometry, setup.shaft_rpm);
+  const FaultFrequencies f = SlippedFaultFrequencies(setup);
   if (family == "bpfi") return f.bpfi_hz;
   if (family == "bsf2") return 2.0 * f.bsf_hz;
   return f.bpfo_hz;

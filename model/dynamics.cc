@@ -22,6 +22,13 @@ double UniformSymmetric(std::mt19937_64* rng) {
   return 2.0 * u - 1.0;
 }
 
+// Standard normal (Box–Muller on UniformSymmetric's bits), identical on every standard library.
+double StandardNormal(std::mt19937_64* rng) {
+  const double u1 = (static_cast<double>((*rng)() >> 11) + 0.5) * (1.0 / 9007199254740992.0);
+  const double u2 = static_cast<double>((*rng)() >> 11) * (1.0 / 9007199254740992.0);
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(kTwoPi * u2);
+}
+
 template <typename T>
 bool CheckPositive(const T& v, const char* name, const char* unit, std::ostringstream* msg) {
   const double x = ScalarValue(v);
@@ -108,6 +115,18 @@ bool ModelSetup::IsValid(std::string* error) const {
     if (error) *error = "defect: " + why;
     return false;
   }
+  if (!(cage_slip > -0.05 && cage_slip < 0.2)) {
+    if (error) *error = "cage slip must lie in (-0.05, 0.2) (a fraction; rolling bearings: 0.001-0.05)";
+    return false;
+  }
+  if (!(cage_speed_sd >= 0.0 && cage_speed_sd <= 0.1)) {
+    if (error) *error = "cage speed standard deviation must lie in [0, 0.1] (a fraction of the speed)";
+    return false;
+  }
+  if (!(cage_speed_correlation_s >= 1e-3 && cage_speed_correlation_s <= 100.0)) {
+    if (error) *error = "cage speed correlation time must lie in [0.001, 100] s";
+    return false;
+  }
   if (!(slip_jitter_rad >= 0.0 && slip_jitter_rad < 0.5)) {
     if (error) *error = "slip jitter must lie in [0, 0.5) rad (typical 0.01–0.02)";
     return false;
@@ -131,6 +150,25 @@ bool ModelSetup::IsValid(std::string* error) const {
   return true;
 }
 
+FaultFrequencies SlippedFaultFrequencies(const ModelSetup& setup) {
+  FaultFrequencies f = ComputeFaultFrequencies(setup.geometry, setup.shaft_rpm);
+  if (setup.cage_slip == 0.0) return f;
+  const double z = setup.geometry.num_balls;
+  const double shaft_hz = setup.shaft_rpm / 60.0;
+  f.ftf_hz *= 1.0 - setup.cage_slip;
+  f.bpfo_hz = z * f.ftf_hz;
+  f.bpfi_hz = z * (shaft_hz - f.ftf_hz);
+  return f;
+}
+
+double MeanSlipFromFault(const ModelSetup& setup, const std::string& family, double observed_hz) {
+  const FaultFrequencies f = ComputeFaultFrequencies(setup.geometry, setup.shaft_rpm);
+  const double z = setup.geometry.num_balls;
+  if (family == "bpfo") return 1.0 - observed_hz / (z * f.ftf_hz);
+  if (family == "bpfi") return 1.0 - (setup.shaft_rpm / 60.0 - observed_hz / z) / f.ftf_hz;
+  return 0.0;
+}
+
 double DampingExcitation(const ModelSetup& setup) {
   if (setup.damping_excitation_rad_s > 0.0) return setup.damping_excitation_rad_s;
   return kTwoPi * ComputeFaultFrequencies(setup.geometry, setup.shaft_rpm).bpfo_hz;
@@ -142,13 +180,38 @@ double DampingExcitation(const ModelSetup& setup) {
 BallKinematics::BallKinematics(const ModelSetup& setup, double horizon_s) : setup_(setup) {
   const BearingGeometry& g = setup.geometry;
   defect_ = ComputeDefectGeometry(setup.defect, g);
-  cage_rad_s_ = CageAngularSpeed(g, setup.shaft_rpm);
+  cage_rad_s_ = CageAngularSpeed(g, setup.shaft_rpm) * (1.0 - setup.cage_slip);
   shaft_rad_s_ = ShaftAngularSpeed(setup.shaft_rpm);
   spin_rad_s_ = BallSpinAngularSpeed(g, setup.shaft_rpm);
   const int z = g.num_balls;
   revolutions_ = 1;
   if (setup.slip_jitter_rad > 0.0) {
     revolutions_ = static_cast<int>(std::ceil(cage_rad_s_ * std::max(horizon_s, 0.0) / kTwoPi)) + 3;
+  }
+  if (setup.cage_speed_sd > 0.0) {
+    // The slip process on a grid fine against its correlation time and the defect transit: the
+    // exact OU update ε_{k+1} = a ε_k + σ √(1 − a²) N(0, 1), a = e^{−Δ/τ}, from the stationary
+    // law; the phase integrates ω_c (1 + ε) by the trapezoid rule (exact for a linear ε between
+    // knots, which the table then interpolates).
+    const double tau = setup.cage_speed_correlation_s;
+    phase_step_s_ = std::min(2.5e-4, 0.05 * tau);
+    const long knots = static_cast<long>(std::ceil(std::max(horizon_s, 0.0) / phase_step_s_)) + 3;
+    std::mt19937_64 slip_rng(setup.seed ^ 0x5bd1e9955bd1e995ULL);
+    const double a = std::exp(-phase_step_s_ / tau);
+    const double kick = setup.cage_speed_sd * std::sqrt(1.0 - a * a);
+    double eps = setup.cage_speed_sd * StandardNormal(&slip_rng);
+    phase_table_.resize(knots);
+    phase_table_[0] = 0.0;
+    for (long k = 1; k < knots; ++k) {
+      const double next = a * eps + kick * StandardNormal(&slip_rng);
+      // ε > −1 always in practice (σ ≤ 0.1); the floor keeps the phase increasing regardless.
+      const double mean_rate = 1.0 + 0.5 * (eps + next);
+      phase_table_[k] = phase_table_[k - 1] + cage_rad_s_ * std::max(mean_rate, 0.05) * phase_step_s_;
+      eps = next;
+    }
+    if (setup.slip_jitter_rad > 0.0) {
+      revolutions_ = static_cast<int>(std::ceil(phase_table_.back() / kTwoPi)) + 3;
+    }
   }
   offset_cos_.resize(static_cast<size_t>(z) * revolutions_);
   offset_sin_.resize(offset_cos_.size());
@@ -170,7 +233,7 @@ void BallKinematics::Evaluate(double t, KinematicFrame* f) const {
   const int z = setup_.geometry.num_balls;
   f->time_s = t;
   f->num_balls = z;
-  const double base = setup_.initial_cage_angle_rad + cage_rad_s_ * t;
+  const double base = setup_.initial_cage_angle_rad + CagePhase(t);
   const double c0 = std::cos(base);
   const double s0 = std::sin(base);
   const DefectLocation loc = setup_.defect.location;
@@ -233,6 +296,49 @@ void BallKinematics::Evaluate(double t, KinematicFrame* f) const {
   }
 }
 
+double BallKinematics::CagePhase(double t) const {
+  if (phase_table_.empty()) return cage_rad_s_ * t;
+  const double u = std::max(t, 0.0) / phase_step_s_;
+  const long k = std::min(static_cast<long>(u), static_cast<long>(phase_table_.size()) - 2);
+  const double f = u - k;
+  return phase_table_[k] + f * (phase_table_[k + 1] - phase_table_[k]);
+}
+
+double BallKinematics::TimeAtPhase(double value, double rate) const {
+  const long n = static_cast<long>(phase_table_.size());
+  const auto g = [&](long k) { return phase_table_[k] - rate * k * phase_step_s_; };
+  if (value <= g(0)) return 0.0;
+  if (value >= g(n - 1)) return (n - 1) * phase_step_s_;
+  long lo = 0, hi = n - 1;  // g(lo) < value <= g(hi)
+  while (hi - lo > 1) {
+    const long mid = (lo + hi) / 2;
+    (g(mid) < value ? lo : hi) = mid;
+  }
+  return (lo + (value - g(lo)) / (g(hi) - g(lo))) * phase_step_s_;
+}
+
+void BallKinematics::PhaseCrossings(double rate, double phase0, const std::vector<double>& edges,
+                                    double t0, double t1, std::vector<double>* out) const {
+  const long n = static_cast<long>(phase_table_.size());
+  const long k0 = std::max(0L, static_cast<long>(std::floor(t0 / phase_step_s_)));
+  const long k1 = std::min(n - 1, static_cast<long>(std::ceil(t1 / phase_step_s_)));
+  for (long k = k0; k < k1; ++k) {
+    const double ta = k * phase_step_s_, tb = (k + 1) * phase_step_s_;
+    const double ga = phase_table_[k] - rate * ta + phase0;
+    const double gb = phase_table_[k + 1] - rate * tb + phase0;
+    for (double edge : edges) {
+      const double a = (ga - edge) / kTwoPi, b = (gb - edge) / kTwoPi;
+      const long m0 = static_cast<long>(std::ceil(std::min(a, b)));
+      const long m1 = static_cast<long>(std::floor(std::max(a, b)));
+      for (long m = m0; m <= m1; ++m) {
+        const double target = edge + kTwoPi * m;
+        const double t = gb != ga ? ta + (target - ga) / (gb - ga) * (tb - ta) : ta;
+        if (t >= t0 && t <= t1) out->push_back(t);
+      }
+    }
+  }
+}
+
 std::vector<double> BallKinematics::DefectBreakpoints(double t0, double t1) const {
   std::vector<double> out;
   const DefectLocation loc = setup_.defect.location;
@@ -272,18 +378,25 @@ std::vector<double> BallKinematics::DefectBreakpoints(double t0, double t1) cons
         const size_t idx = static_cast<size_t>(n) * z + j;
         const double phase0 =
             setup_.initial_cage_angle_rad + offset_rad_[idx] - setup_.defect.angle_rad;
+        const bool slip = !phase_table_.empty();
         double lo = t0, hi = t1;
         if (revolutions_ > 1) {
-          // Revolution n covers cage angles ω_c t with floor((ω_c t + 2πj/Z − π/2)/2π) + 1 == n.
+          // Revolution n covers cage angles φ_c(t) with floor((φ_c + 2πj/Z − π/2)/2π) + 1 == n.
           const double a_lo = kTwoPi * (n - 1) + 0.5 * kPi - kTwoPi * j / z;
-          lo = std::max(t0, a_lo / cage_rad_s_);
-          hi = std::min(t1, (a_lo + kTwoPi) / cage_rad_s_);
+          lo = std::max(t0, slip ? TimeAtPhase(a_lo, 0.0) : a_lo / cage_rad_s_);
+          hi = std::min(t1, slip ? TimeAtPhase(a_lo + kTwoPi, 0.0) : (a_lo + kTwoPi) / cage_rad_s_);
           if (n == 0) lo = t0;
           if (n == revolutions_ - 1) hi = t1;
           if (!(hi > lo)) continue;
         }
         const size_t before = out.size();
-        add_crossings(rate, phase0);
+        if (slip) {
+          // phase(t) = φ_c(t) − (ω_s t for an inner race) + phase0.
+          PhaseCrossings(loc == DefectLocation::kOuterRace ? 0.0 : shaft_rad_s_, phase0, edges,
+                         lo, hi, &out);
+        } else {
+          add_crossings(rate, phase0);
+        }
         // Keep only crossings inside this revolution's span.
         out.erase(std::remove_if(out.begin() + before, out.end(),
                                  [&](double t) { return t < lo || t > hi; }),

@@ -120,6 +120,15 @@ struct ModelSetup {
   // Slip jitter: each ball's angle gets a uniform random offset in [−φ, φ], drawn anew once per
   // cage revolution as the ball passes the top (unloaded) position. 0 disables it.
   double slip_jitter_rad = 0.0;
+  // Slip of the cage as a process (docs/model.md §1.3): the cage turns at
+  //   ω_c(t) = ω_c,kin (1 − s̄)(1 + ε(t)),
+  // s̄ the mean slip (a fraction: 0.003 is 0.3 %, which lowers BPFO by 0.3 %) and ε a stationary
+  // Ornstein–Uhlenbeck process of standard deviation cage_speed_sd and correlation time
+  // cage_speed_correlation_s, drawn from `seed`. Every ball follows the cage (the jitter above
+  // adds a per-ball offset). 0, 0: the kinematic cage speed.
+  double cage_slip = 0.0;
+  double cage_speed_sd = 0.0;
+  double cage_speed_correlation_s = 0.1;
   uint64_t seed = 1;
   // Angle of ball 1 at t = 0, rad.
   double initial_cage_angle_rad = 0.0;
@@ -130,6 +139,14 @@ struct ModelSetup {
 
   bool IsValid(std::string* error) const;
 };
+
+// The fault frequencies of the model's mean kinematics: with the cage slip s̄ the cage turns at
+// FTF (1 − s̄), so BPFO = Z FTF (1 − s̄) and BPFI = Z (f_s − FTF (1 − s̄)); BSF is unchanged.
+FaultFrequencies SlippedFaultFrequencies(const ModelSetup& setup);
+
+// The mean slip s̄ that puts the model's `family` fundamental ("bpfo" or "bpfi") at
+// `observed_hz` (the other families: 0).
+double MeanSlipFromFault(const ModelSetup& setup, const std::string& family, double observed_hz);
 
 // Ball angles and defect drops at one instant. Depends on time only, so it is computed once per
 // time and shared by every scalar type.
@@ -152,9 +169,18 @@ class BallKinematics {
   void Evaluate(double t, KinematicFrame* frame) const;
   // Times in [t0, t1] at which a ball meets or leaves a defect edge or a profile corner, sorted.
   std::vector<double> DefectBreakpoints(double t0, double t1) const;
+  // The mean cage speed ω_c,kin (1 − s̄), rad/s.
   double cage_rad_s() const { return cage_rad_s_; }
+  // The cage's angle advanced since t = 0, rad: ω_c t, or the integral of the slip process.
+  double CagePhase(double t) const;
 
  private:
+  // The time at which g(t) = CagePhase(t) − rate·t reaches `value` (g increasing; rate < 0 for a
+  // decreasing one is not used), by the piecewise-linear table; clamped to its span.
+  double TimeAtPhase(double value, double rate) const;
+  // Times in [t0, t1] at which g(t) + phase0 = edge + 2πm for some integer m.
+  void PhaseCrossings(double rate, double phase0, const std::vector<double>& edges, double t0,
+                      double t1, std::vector<double>* out) const;
   ModelSetup setup_;
   DefectGeometry defect_;
   double cage_rad_s_ = 0.0;
@@ -163,6 +189,9 @@ class BallKinematics {
   int revolutions_ = 0;
   // Per revolution n and ball j (index n·Z + j): cos, sin and value of 2π j/Z + ψ_j(n).
   std::vector<double> offset_cos_, offset_sin_, offset_rad_;
+  // The slip process: CagePhase at t = k·phase_step_s_ (empty without it).
+  double phase_step_s_ = 0.0;
+  std::vector<double> phase_table_;
 };
 
 // Contact forces of one evaluation, for reporting.

@@ -113,6 +113,7 @@ json CalibrationReportJson(const CalibrationConfig& config,
       rec["rpm"] = m.rpm;
       rec["fs_hz"] = m.fs_hz;
       rec["band_hz"] = {m.band.lo_hz, m.band.hi_hz};
+      if (records[i].setup.cage_slip != 0.0) rec["cage_slip"] = records[i].setup.cage_slip;
       rec["band_method"] = m.band.method;
       rec["segments"] = m.segments;
       rec["segments_total"] = m.segments_total;
@@ -234,12 +235,14 @@ json CalibrationJobJson(const CalibrationJob& job) {
   if (!job.jitter_profile.empty()) {
     json profile = json::array();
     for (const SlipJitterPoint& p : job.jitter_profile) {
-      profile.push_back({{"slip_jitter_rad", p.slip_jitter_rad}, {"cost_final", p.cost_final},
+      profile.push_back({{"slip_jitter_rad", p.slip_jitter_rad}, {"cage_speed_sd", p.cage_speed_sd},
+                         {"cost_final", p.cost_final},
                          {"converged", p.converged},
                          {"gap_rms_calibrated_db", p.gap_rms_calibrated_db}});
     }
     report["slip_jitter_profile"] = profile;
     report["slip_jitter_rad"] = job.records.front().setup.slip_jitter_rad;
+    report["cage_speed_sd"] = job.records.front().setup.cage_speed_sd;
   }
   if (!job.validation_fits.empty()) {
     json v = json::array(), gaps = json::array();

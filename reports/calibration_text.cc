@@ -68,7 +68,8 @@ std::string CalibrationResultText(const CalibrationResult& r) {
 
 std::string JitterPointText(const SlipJitterPoint& p) {
   std::ostringstream out;
-  out << "slip jitter " << p.slip_jitter_rad << " rad: cost " << Fmt(p.cost_final) << ", gap RMS "
+  out << "slip jitter " << p.slip_jitter_rad << " rad, cage speed sd " << 100 * p.cage_speed_sd
+      << " %: cost " << Fmt(p.cost_final) << ", gap RMS "
       << Fmt(p.gap_rms_calibrated_db, 3) << " dB\n";
   return out.str();
 }

@@ -137,6 +137,21 @@ void ReadSolveOptions(YamlMap& cal, CalibrationConfig* config, ConfigErrors& err
     errors.Add(cal.Where("line_search_iterations") +
                ": calibration.line_search_iterations must lie in [1, 100]");
   }
+  std::vector<double> sd_percent;
+  if (cal.Get("cage_speed_sd_grid_percent", &sd_percent, &errors, false)) {
+    for (double v : sd_percent) {
+      if (!(v >= 0.0 && v <= 10.0)) {
+        errors.Add(cal.Where("cage_speed_sd_grid_percent") +
+                   ": calibration.cage_speed_sd_grid_percent values must lie in [0, 10] %");
+      }
+      config->cage_speed_sd_grid.push_back(0.01 * v);
+    }
+  }
+  std::string mean_slip = "model";
+  cal.GetChoice("mean_slip", {"model", "record"}, &mean_slip, &errors, false,
+                "model (the run config's slip.cage_slip_percent) or record (each record's own, "
+                "from its tracked fault frequency)");
+  config->mean_slip_from_record = mean_slip == "record";
   if (cal.Get("slip_jitter_grid_rad", &config->slip_jitter_grid, &errors, false)) {
     for (double v : config->slip_jitter_grid) {
       if (!(v >= 0.0 && v <= 0.5)) {
@@ -312,6 +327,17 @@ bool PrepareRecords(const CalibrationConfig& c, const std::vector<RecordSpec>& s
     if (!PrepareRecord(rec, c.model.setup, base, c.model.simulation, c.features, &r, error)) {
       *error = c.path + ": " + *error;
       return false;
+    }
+    if (c.mean_slip_from_record) {
+      ModelSetup kinematic = r.setup;
+      kinematic.cage_slip = 0.0;
+      r.setup.cage_slip =
+          MeanSlipFromFault(kinematic, c.features.family, r.features.tracked_fault_hz);
+      if (!r.setup.IsValid(error)) {
+        *error = c.path + ": record " + r.name + ": the mean slip from its tracked " +
+                 c.features.family + " line: " + *error;
+        return false;
+      }
     }
     r.features.record_total_s = static_cast<double>(rec.total_samples) / rec.fs_hz;
     out->push_back(std::move(r));

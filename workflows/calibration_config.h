@@ -74,6 +74,12 @@ struct CalibrationConfig {
   std::vector<ParameterSpec> parameters;
   // Slip jitter values to profile (a full fit at each; the best kept); empty: the model's.
   std::vector<double> slip_jitter_grid;
+  // Cage-speed spreads (fractions) to profile the same way (calibration.cage_speed_sd_grid_percent);
+  // with both grids, every pair is fitted.
+  std::vector<double> cage_speed_sd_grid;
+  // Each record's mean cage slip taken from its own tracked fault frequency (calibration.mean_slip:
+  // record) instead of the run config's.
+  bool mean_slip_from_record = false;
   // At most this much of each record is read and analysed (its start), s: bounded memory for
   // long records (calibration.max_record_s).
   double max_record_s = 120.0;

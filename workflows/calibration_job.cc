@@ -52,36 +52,50 @@ bool RunCalibrationJob(CalibrationJob* job, const JitterProgress& progress, JobF
   const CalibrationConfig& c = job->config;
   std::string error;
   job->jitter_profile.clear();
-  if (c.slip_jitter_grid.empty()) {
+  if (c.slip_jitter_grid.empty() && c.cage_speed_sd_grid.empty()) {
     if (!Calibrate(job->records, job->free, c.features, c.solve, &job->result, &error)) {
       return Failed(JobFailure::Kind::kModelFailure, error, failure);
     }
   } else {
-    // Slip jitter is random, not differentiable: it is profiled on a grid, a full fit at each
-    // value, and the best fit (lowest final cost) kept.
+    // Slip jitter and the cage-speed spread are random, not differentiable: they are profiled on
+    // a grid, a full fit at each value (pair), and the best fit (lowest final cost) kept.
+    const ModelSetup& model = job->records.front().setup;
+    const std::vector<double> jitters =
+        c.slip_jitter_grid.empty() ? std::vector<double>{model.slip_jitter_rad} : c.slip_jitter_grid;
+    const std::vector<double> spreads =
+        c.cage_speed_sd_grid.empty() ? std::vector<double>{model.cage_speed_sd} : c.cage_speed_sd_grid;
     bool have = false;
-    double best_jitter = 0;
-    for (double jitter : c.slip_jitter_grid) {
-      std::vector<CalibrationRecord> at = job->records;
-      for (CalibrationRecord& r : at) r.setup.slip_jitter_rad = jitter;
-      CalibrationResult r;
-      if (!Calibrate(at, job->free, c.features, c.solve, &r, &error)) {
-        return Failed(JobFailure::Kind::kModelFailure, error, failure);
-      }
-      double gap = 0;
-      for (const RecordFit& f : r.records) gap += f.gap_rms_calibrated_db * f.gap_rms_calibrated_db;
-      gap = std::sqrt(gap / r.records.size());
-      const SlipJitterPoint point{jitter, r.cost_final, r.converged, gap};
-      job->jitter_profile.push_back(point);
-      if (progress) progress(point);
-      if (!have || r.cost_final < job->result.cost_final) {
-        job->result = std::move(r);
-        best_jitter = jitter;
-        have = true;
+    SlipJitterPoint best;
+    for (double jitter : jitters) {
+      for (double sd : spreads) {
+        std::vector<CalibrationRecord> at = job->records;
+        for (CalibrationRecord& r : at) {
+          r.setup.slip_jitter_rad = jitter;
+          r.setup.cage_speed_sd = sd;
+        }
+        CalibrationResult r;
+        if (!Calibrate(at, job->free, c.features, c.solve, &r, &error)) {
+          return Failed(JobFailure::Kind::kModelFailure, error, failure);
+        }
+        double gap = 0;
+        for (const RecordFit& f : r.records) gap += f.gap_rms_calibrated_db * f.gap_rms_calibrated_db;
+        gap = std::sqrt(gap / r.records.size());
+        const SlipJitterPoint point{jitter, sd, r.cost_final, r.converged, gap};
+        job->jitter_profile.push_back(point);
+        if (progress) progress(point);
+        if (!have || r.cost_final < job->result.cost_final) {
+          job->result = std::move(r);
+          best = point;
+          have = true;
+        }
       }
     }
-    for (CalibrationRecord& r : job->records) r.setup.slip_jitter_rad = best_jitter;
-    for (CalibrationRecord& r : job->validation) r.setup.slip_jitter_rad = best_jitter;
+    for (std::vector<CalibrationRecord>* set : {&job->records, &job->validation}) {
+      for (CalibrationRecord& r : *set) {
+        r.setup.slip_jitter_rad = best.slip_jitter_rad;
+        r.setup.cage_speed_sd = best.cage_speed_sd;
+      }
+    }
   }
   // The validation records, predicted with the fitted parameters.
   job->validation_fits.clear();

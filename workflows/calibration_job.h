@@ -53,6 +53,7 @@ struct RecordOverride {
 // One point of the slip-jitter profile: a full fit at that jitter.
 struct SlipJitterPoint {
   double slip_jitter_rad = 0.0;
+  double cage_speed_sd = 0.0;  // the cage-speed spread of the point (a fraction)
   double cost_final = 0.0;
   bool converged = false;
   double gap_rms_calibrated_db = 0.0;  // RMS over the fitted records' calibrated gaps

@@ -318,6 +318,17 @@ void ReadSlip(YamlMap& top, RunConfig* c, ConfigErrors* errors) {
   if (top.GetMap("slip", &slip, errors, false)) {
     slip.GetInRange("jitter_rad", &s.slip_jitter_rad, 0.0, 0.2, false, "rad", errors, false,
                     "typically 0.01-0.02 rad (1-2 % slip)");
+    double slip_percent = 0.0, sd_percent = 0.0;
+    if (slip.GetInRange("cage_slip_percent", &slip_percent, -5.0, 20.0, true, "%", errors, false,
+                        "the mean slip of the cage: 0.3 lowers BPFO by 0.3 %")) {
+      s.cage_slip = 0.01 * slip_percent;
+    }
+    if (slip.GetInRange("cage_speed_sd_percent", &sd_percent, 0.0, 10.0, false, "%", errors,
+                        false, "the spread of the cage speed about its mean, typically 0.5-2")) {
+      s.cage_speed_sd = 0.01 * sd_percent;
+    }
+    slip.GetInRange("cage_speed_correlation_s", &s.cage_speed_correlation_s, 1e-3, 100.0, false,
+                    "s", errors, false, "how long the cage speed stays off its mean, e.g. 0.1");
     int seed = 1;
     if (slip.Get("seed", &seed, errors, false)) {
       if (seed < 0) {
