@@ -263,17 +263,19 @@ bool Simulate(const ModelSetup& setup, const ModelParameters<T>& params,
   BallKinematics kin(setup, horizon);
   BearingDynamics<T> dyn(setup, params, result->prepared.derived);
   // The transfer path: its modes driven by the bearing force f_y on the housing, sampled on the
-  // filter grid; a mode the anti-alias filter removes could not be seen by the sensor.
+  // filter grid. A mode between the anti-alias passband edge and Nyquist is filtered out of the
+  // signal itself but still shapes the response below it (its stiffness line); one at or above
+  // the output's Nyquist frequency is refused.
   const bool path = setup.sensor == SensorOutput::kTransferPath;
   if (path) {
-    const double passband_hz = 0.5 * options.output_fs_hz * options.antialias_passband_fraction;
+    const double nyquist_hz = 0.5 * options.output_fs_hz;
     for (int k = 0; k < setup.path_modes; ++k) {
       const double f = ScalarValue(params.path_modes[k].frequency_hz);
-      if (!(f < passband_hz)) {
+      if (!(f < nyquist_hz)) {
         std::ostringstream m;
-        m << "path mode " << k + 1 << " at " << f << " Hz lies above the passband of the "
-          << options.output_fs_hz << " Hz output (" << passband_hz
-          << " Hz): the sensor's signal would not hold it; lower the mode or raise the output rate";
+        m << "path mode " << k + 1 << " at " << f << " Hz lies at or above the Nyquist frequency "
+          << nyquist_hz << " Hz of the " << options.output_fs_hz
+          << " Hz output; lower the mode or raise the output rate";
         if (error) *error = m.str();
         return false;
       }

@@ -608,6 +608,42 @@ TEST(CalibrationConfigTest, BadConfigsAreRefusedBeforeAnySimulation) {
   EXPECT_NE(error.find("a.yaml:"), std::string::npos) << error;  // file and line
 }
 
+TEST(CalibrationConfigTest, PathModeParametersNeedTheirModes) {
+  const std::string dir = ::testing::TempDir();
+  const auto load = [&](const std::string& model, const std::string& calibration) {
+    const std::string path = dir + "/path_cal.yaml";
+    FILE* f = std::fopen(path.c_str(), "w");
+    std::fputs(("model: " + Config(model) + "\nrecords:\n  - path: " + Config("runs/cwru_131_outer_007.yaml") +
+                "\ncalibration:\n" + calibration)
+                   .c_str(),
+               f);
+    std::fclose(f);
+    CalibrationConfig c;
+    std::string error;
+    EXPECT_FALSE(LoadCalibrationConfig(path, &c, &error));
+    return error;
+  };
+  // The paper's resonator sensor has no path modes; the path config has two.
+  std::string e = load("runs/cwru_131_outer_007.yaml",
+                       "  parameters:\n    - {name: path_mode1_mass_kg, initial: 1, lower: 0.1, "
+                       "upper: 10}\n");
+  EXPECT_NE(e.find("parameter 'path_mode1_mass_kg' frees path mode 1, but the model has 0 path "
+                   "modes"),
+            std::string::npos)
+      << e;
+  e = load("runs/cwru_131_outer_007_path.yaml",
+           "  parameters:\n    - {name: path_mode3_damping_ratio, initial: 0.01, lower: 0.002, "
+           "upper: 0.2}\n    - {name: path_mode1_frequency_hz, initial: 3000, lower: 2000, "
+           "upper: 6000}\n    - {name: path_mode2_damping_ratio, initial: 0.01, lower: 0.002, "
+           "upper: 1.5}\n  psd_bands: 8\n");
+  EXPECT_NE(e.find("frees path mode 3, but the model has 2 path modes"), std::string::npos) << e;
+  EXPECT_NE(e.find("upper bound 6000 Hz lies at or above the Nyquist frequency 6000 Hz"),
+            std::string::npos)
+      << e;
+  EXPECT_NE(e.find("upper bound 1.500 must be below 1"), std::string::npos) << e;
+  EXPECT_NE(e.find("psd_bands needs a range 0 < lo < hi"), std::string::npos) << e;
+}
+
 TEST(CalibrationConfigTest, EveryShippedCalibrationConfigLoads) {
   int count = 0;
   for (const auto& entry :

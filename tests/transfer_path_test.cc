@@ -185,11 +185,13 @@ TEST(TransferPathTest, SimulatorWithThePathSensorRingsAtTheMode) {
     EXPECT_NEAR(half.acceleration[n], 2.0 * result.acceleration[n],
                 1e-9 * std::abs(result.acceleration[n]) + 1e-12);
   }
-  // A mode above the passband of the 12 kHz output is refused, with the limit.
+  // A mode between the passband edge (4.8 kHz) and Nyquist runs; one at Nyquist is refused.
   run.params.path_modes[0].frequency_hz = 5500.0;
+  EXPECT_TRUE(Simulate(run.setup, run.params, run.simulation, &half, &error)) << error;
+  run.params.path_modes[0].frequency_hz = 6000.0;
   EXPECT_FALSE(Simulate(run.setup, run.params, run.simulation, &half, &error));
-  EXPECT_NE(error.find("path mode 1 at 5500 Hz lies above the passband of the 12000 Hz output "
-                       "(4800 Hz)"),
+  EXPECT_NE(error.find("path mode 1 at 6000 Hz lies at or above the Nyquist frequency 6000 Hz of "
+                       "the 12000 Hz output"),
             std::string::npos)
       << error;
 }
@@ -224,10 +226,11 @@ TEST(TransferPathTest, RunConfigPathSection) {
                  &run)
                 .find("path_modes apply to output: path only"),
             std::string::npos);
-  const std::string high = load("  output: path\n  path_modes:\n    - {frequency_hz: 5000, "
+  const std::string high = load("  output: path\n  path_modes:\n    - {frequency_hz: 6500, "
                                 "damping_ratio: 0.02, modal_mass_kg: 1}\n",
                                 &run);
-  EXPECT_NE(high.find("sensor.path_modes[0].frequency_hz' = 5000 Hz lies above 4800 Hz"),
+  EXPECT_NE(high.find("sensor.path_modes[0].frequency_hz' = 6500 Hz lies at or above the Nyquist "
+                      "frequency 6000 Hz"),
             std::string::npos)
       << high;
   EXPECT_NE(load("  output: path\n  path_modes:\n    - {frequency_hz: 2000, damping_ratio: 0, "

@@ -170,7 +170,7 @@ void ReadSolveOptions(YamlMap& cal, CalibrationConfig* config, ConfigErrors& err
 }
 
 // A path-mode parameter needs the model's sensor to be the path with that mode, and a frequency's
-// upper bound below the output's passband edge (the simulator refuses a mode above it).
+// upper bound below the output's Nyquist frequency (the simulator refuses a mode above it).
 void CheckPathModeParameter(const FreeParameter& fp, const std::string& where,
                             const RunConfig& model, ConfigErrors& errors) {
   int mode = 0, quantity = 0;
@@ -184,11 +184,11 @@ void CheckPathModeParameter(const FreeParameter& fp, const std::string& where,
     return;
   }
   const SimulationOptions& o = model.simulation;
-  const double edge_hz = 0.5 * o.output_fs_hz * o.antialias_passband_fraction;
-  if (quantity == 0 && !(fp.upper < edge_hz)) {
+  const double nyquist_hz = 0.5 * o.output_fs_hz;
+  if (quantity == 0 && !(fp.upper < nyquist_hz)) {
     errors.Add(where + ": parameter '" + fp.name + "': upper bound " + Fixed(fp.upper, 0) +
-               " Hz lies above " + Fixed(edge_hz, 0) + " Hz, the passband edge of the " +
-               Fixed(o.output_fs_hz, 0) + " Hz output; lower it below that");
+               " Hz lies at or above the Nyquist frequency " + Fixed(nyquist_hz, 0) +
+               " Hz of the " + Fixed(o.output_fs_hz, 0) + " Hz output; lower it below that");
   }
   if (quantity == 1 && !(fp.upper < 1.0)) {
     errors.Add(where + ": parameter '" + fp.name + "': upper bound " + Fixed(fp.upper, 3) +

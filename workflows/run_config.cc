@@ -431,8 +431,7 @@ void ReadSimulation(YamlMap& top, RunConfig* c, ConfigErrors* errors) {
   }
 }
 
-// Each path mode below the passband edge of the output's anti-alias filter (above it the sensor's
-// signal cannot hold the mode: the simulator refuses it too).
+// Each path mode below the output's Nyquist frequency (the simulator refuses it too).
 void CheckPathModesAgainstOutput(YamlMap& top, const RunConfig& c, ConfigErrors* errors) {
   if (c.setup.sensor != SensorOutput::kTransferPath) return;
   YamlMap sensor;
@@ -442,16 +441,14 @@ void CheckPathModesAgainstOutput(YamlMap& top, const RunConfig& c, ConfigErrors*
     return;
   }
   const SimulationOptions& o = c.simulation;
-  const double edge_hz = 0.5 * o.output_fs_hz * o.antialias_passband_fraction;
+  const double nyquist_hz = 0.5 * o.output_fs_hz;
   for (int k = 0; k < c.setup.path_modes && k < static_cast<int>(modes.size()); ++k) {
     const double f = c.params.path_modes[k].frequency_hz;
-    if (!(f < edge_hz)) {
-      errors->Add(At(modes[k], "frequency_hz") + " = " + Fixed(f, 0) + " Hz lies above " +
-                  Fixed(edge_hz, 0) + " Hz, the passband edge of the " +
-                  Fixed(o.output_fs_hz, 0) + " Hz output (" +
-                  Fixed(o.antialias_passband_fraction, 2) +
-                  " of its Nyquist frequency): the sensor's signal cannot hold that mode; lower "
-                  "it or raise simulation.output_fs_hz");
+    if (!(f < nyquist_hz)) {
+      errors->Add(At(modes[k], "frequency_hz") + " = " + Fixed(f, 0) +
+                  " Hz lies at or above the Nyquist frequency " + Fixed(nyquist_hz, 0) +
+                  " Hz of the " + Fixed(o.output_fs_hz, 0) +
+                  " Hz output; lower it or raise simulation.output_fs_hz");
     }
   }
 }
