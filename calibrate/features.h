@@ -29,7 +29,7 @@ struct FeatureOptions {
   double line_half_width_bins = 2.0;
   double floor_db = 0.25;
   double slip_tolerance = 0.02;
-  // The record's spectrum around the demodulation band (docs/model.md §9): the power of the
+  // The record's spectrum around the demodulation band (docs/model.md §12.1): the power of the
   // signal itself (Hann periodogram of each segment) in L = psd_bands equal bands across
   // [psd_lo_hz, psd_hi_hz], in dB about their mean. It is what pins the transfer path's mode
   // frequencies and damping; 0: none.

@@ -120,7 +120,7 @@ struct ModelSetup {
   // Slip jitter: each ball's angle gets a uniform random offset in [−φ, φ], drawn anew once per
   // cage revolution as the ball passes the top (unloaded) position. 0 disables it.
   double slip_jitter_rad = 0.0;
-  // Slip of the cage as a process (docs/model.md §1.3): the cage turns at
+  // Slip of the cage as a process (docs/model.md §12.2): the cage turns at
   //   ω_c(t) = ω_c,kin (1 − s̄)(1 + ε(t)),
   // s̄ the mean slip (a fraction: 0.003 is 0.3 %, which lowers BPFO by 0.3 %) and ε a stationary
   // Ornstein–Uhlenbeck process of standard deviation cage_speed_sd and correlation time

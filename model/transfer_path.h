@@ -1,5 +1,5 @@
 // The transfer path from the bearing to the accelerometer as a sum of structural modes
-// (docs/model.md §9): the housing's response to the force the bearing puts into it, by modal
+// (docs/model.md §12.1): the housing's response to the force the bearing puts into it, by modal
 // superposition. Mode k has a natural frequency f_k, a damping ratio ζ_k and an effective modal
 // mass m_k at the sensor (kg: the mass that, on a spring of the mode's frequency, would give the
 // same acceleration at the sensor per newton at the bearing). Its accelerance is
