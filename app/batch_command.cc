@@ -110,7 +110,10 @@ int RunBatch(const BatchArgs& args, std::ostream& out, std::ostream& err) {
   }
   options.command = [&](const BatchItem& item) { return ItemCommand(item, args.executable); };
   options.status_of = [](int code) {
-    return code == kExitOk ? "ok" : code == kExitNotConverged ? "not_converged" : "failed";
+    return code == kExitOk             ? "ok"
+           : code == kExitNotConverged ? "not_converged"
+           : code == kExitInadequate   ? "inadequate"
+                                       : "failed";
   };
   if (!args.quiet) options.progress = [&](const std::string& line) { err << "batch: " << line << "\n"; };
   options.warning = [&](const std::string& problem) { Fail(err, kExitWriteFailure, "batch: " + problem); };

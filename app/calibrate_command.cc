@@ -61,7 +61,14 @@ int RunCalibrate(const CalibrateArgs& args, std::ostream& out, std::ostream& err
   CalibrationJob job;
   JobFailure failure;
   if (!PrepareCalibrationJob(config, {args.record, args.channel}, &job, &failure)) {
-    return FailJob(err, failure);
+    if (failure.kind != JobFailure::Kind::kInadequate) return FailJob(err, failure);
+    if (!EnsureDirectory(args.out_dir, &error) ||
+        !WriteFileAtomic(args.out_dir + "/report.json", InadequacyJson(job).dump(2) + "\n",
+                         &error)) {
+      return Fail(err, kExitWriteFailure, error);
+    }
+    out << "wrote " << args.out_dir << "/report.json (status: inadequate)\n";
+    return Fail(err, kExitInadequate, "calibrate: " + failure.message);
   }
   if (!EnsureDirectory(args.out_dir, &error)) return Fail(err, kExitWriteFailure, error);
   const JitterProgress progress = [&](const SlipJitterPoint& p) {

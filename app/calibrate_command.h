@@ -24,6 +24,9 @@ struct CalibrateArgs {
 
 // Exit codes as app/commands.h, plus kExitNotConverged (5) when the fit ends without converging.
 inline constexpr int kExitNotConverged = 5;
+// A record is inconsistent with the model's defect (the adequacy rule): report.json says which
+// and why, with status "inadequate", and nothing is fitted.
+inline constexpr int kExitInadequate = 8;
 int RunCalibrate(const CalibrateArgs& args, std::ostream& out, std::ostream& err);
 int RunTwin(const CalibrateArgs& args, std::ostream& out, std::ostream& err);
 

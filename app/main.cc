@@ -195,7 +195,8 @@ void PrintOverview(std::ostream& os) {
   }
   os << "\n'bearingcal <subcommand> --help' lists its flags. Exit codes: 0 ok, 2 bad input,\n"
         "3 model cannot be run as configured, 4 output cannot be written, 5 a fit did not converge,\n"
-        "6 some batch items failed, 7 internal error (a bug; please report it).\n";
+        "6 some batch items failed, 7 internal error (a bug; please report it), 8 a record is\n"
+        "inconsistent with the model's defect (calibrate: report.json says why).\n";
 }
 
 void PrintHelp(const std::string& name, const Subcommand& cmd) {

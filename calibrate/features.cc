@@ -226,6 +226,9 @@ bool FeatureOptions::IsValid(std::string* error) const {
     m << "calibration.noise_floor_db = " << floor_db << ": must lie in (0, 20) dB";
   } else if (!(slip_tolerance > 0.0 && slip_tolerance < 0.1)) {
     m << "calibration.slip_tolerance = " << slip_tolerance << ": must lie in (0, 0.1)";
+  } else if (!(min_line_prominence_db >= 0.0 && min_line_prominence_db <= 60.0)) {
+    m << "calibration.min_line_prominence_db = " << min_line_prominence_db
+      << ": must lie in [0, 60] dB (0: no adequacy check)";
   } else if (psd_bands < 0 || psd_bands == 1 || psd_bands > 64) {
     m << "calibration.psd_bands = " << psd_bands << ": must be 0 or lie in [2, 64]";
   } else if (psd_bands > 0 && !(psd_lo_hz > 0 && psd_hi_hz > psd_lo_hz)) {
@@ -446,6 +449,25 @@ bool MeasureFeatures(const Recording& recording, double fault_hz, const FeatureO
   if (!SegmentStatistics(where, x, o, &m, error)) return false;
   *out = std::move(m);
   return true;
+}
+
+Adequacy CheckAdequacy(const MeasuredFeatures& m, const FeatureOptions& o) {
+  Adequacy a;
+  if (m.line_db.empty() || m.floor_power.empty()) return a;
+  a.prominence_db = m.line_db[0] - features::Db(m.floor_power[0]);
+  if (o.min_line_prominence_db > 0 && a.prominence_db < o.min_line_prominence_db) {
+    std::ostringstream s;
+    s << std::fixed << std::setprecision(1) << "record " << m.record << " is inconsistent with the "
+      << "model's defect: its " << o.family << " fundamental (" << std::setprecision(2)
+      << m.tracked_fault_hz << " Hz) stands " << std::setprecision(1) << a.prominence_db
+      << " dB above the SES floor in the band " << std::setprecision(0) << m.band.lo_hz << "-"
+      << m.band.hi_hz << " Hz, where a local defect of the model's kind makes it stand at least "
+      << o.min_line_prominence_db << " dB clear; no parameter of this model explains such a record "
+      << "(check the record's diagnosis; calibration.min_line_prominence_db: 0 fits it anyway)";
+    a.adequate = false;
+    a.reason = s.str();
+  }
+  return a;
 }
 
 template <typename T>

@@ -35,6 +35,9 @@ struct FeatureOptions {
   // frequencies and damping; 0: none.
   int psd_bands = 0;
   double psd_lo_hz = 0, psd_hi_hz = 0;
+  // The adequacy rule (CheckAdequacy): the family's fundamental must stand this far above the
+  // SES floor under it for the model's defect to apply to the record; 0 turns the rule off.
+  double min_line_prominence_db = 10.0;
   bool IsValid(std::string* error) const;
 };
 
@@ -80,6 +83,17 @@ struct MeasuredFeatures {
 // segments, the band cannot be chosen, or the family's lines are not found on the record.
 bool MeasureFeatures(const Recording& recording, double fault_hz, const FeatureOptions& options,
                      MeasuredFeatures* out, std::string* error);
+
+// Whether the model's defect applies to a record (docs/model.md §12.3): a local defect of the
+// model's kind makes the family's fundamental stand clear of the SES floor in the band. A record
+// whose fundamental does not (CWRU 198: the benchmark's "partly diagnosable") is inconsistent
+// with the model's defect, and a fit to it would report a gap no parameter explains.
+struct Adequacy {
+  bool adequate = true;
+  double prominence_db = 0;  // line_db[0] − Db(floor_power[0]): the fundamental over its floor
+  std::string reason;        // why not, in words, when not adequate
+};
+Adequacy CheckAdequacy(const MeasuredFeatures& m, const FeatureOptions& options);
 
 // The features (line levels, then shape, then the spectrum's band levels) of a simulated segment `x` (m/s², the record's rate)
 // whose fault fundamental is `fault_hz`, in the frozen band of `m`. T = double or Jet (model/scalar.h).

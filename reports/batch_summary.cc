@@ -79,6 +79,7 @@ SummaryRow ReadRow(const BatchItem& item, const std::string& out_dir) {
     if (report.contains("fit") && report["fit"].is_object()) {
       row.result = report["fit"].value("termination", "");
     }
+    if (report.value("status", "") == "inadequate") row.result = "inadequate";
     if (report.contains("parameters") && report["parameters"].is_array()) {
       for (const json& p : report["parameters"]) {
         if (!p.is_object() || !p.value("free", false)) continue;

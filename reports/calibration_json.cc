@@ -225,6 +225,29 @@ json CalibrationReportJson(const CalibrationConfig& config,
   return report;
 }
 
+json InadequacyJson(const CalibrationJob& job) {
+  json records = json::array();
+  for (size_t i = 0; i < job.records.size() && i < job.adequacy.size(); ++i) {
+    const MeasuredFeatures& m = job.records[i].features;
+    const Adequacy& a = job.adequacy[i];
+    records.push_back({{"name", m.record},
+                       {"source", m.source},
+                       {"sha256", m.sha256},
+                       {"family", job.config.features.family},
+                       {"tracked_fault_hz", m.tracked_fault_hz},
+                       {"band_hz", {m.band.lo_hz, m.band.hi_hz}},
+                       {"prominence_db", a.prominence_db},
+                       {"min_prominence_db", job.config.features.min_line_prominence_db},
+                       {"adequate", a.adequate},
+                       {"reason", a.reason}});
+  }
+  return {{"status", "inadequate"},
+          {"tool_version", BEARINGCAL_VERSION},
+          {"config", job.config.path},
+          {"config_text", job.config.text},
+          {"records", records}};
+}
+
 json CalibrationJobJson(const CalibrationJob& job) {
   const CalibrationConfig& c = job.config;
   json report = CalibrationReportJson(c, job.records, job.result);

@@ -23,6 +23,11 @@ nlohmann::json CalibrationReportJson(const CalibrationConfig& config,
 // The whole report.json of `bearingcal calibrate`.
 nlohmann::json CalibrationJobJson(const CalibrationJob& job);
 
+// report.json of a calibration refused as inadequate (a record inconsistent with the model's
+// defect, CalibrationJob::adequacy): status "inadequate", and per record its fundamental's
+// prominence over the floor, the threshold and the reason. No fit, so no gap is reported.
+nlohmann::json InadequacyJson(const CalibrationJob& job);
+
 // The whole report.json of `bearingcal twin`.
 nlohmann::json TwinJobJson(const TwinJob& job);
 

@@ -94,3 +94,53 @@ TEST(CalibrateRealTest, Record131ConvergesToTheReadmeFigures) {
 
 }  // namespace
 }  // namespace bearingcal
+
+namespace bearingcal {
+namespace {
+
+// The adequacy rule on the shared records (calibrate/features.h, CheckAdequacy): CWRU 198's BPFO
+// fundamental stands a few dB above its SES floor (the benchmark grades it "partly diagnosable"),
+// 130-133's stand 27-31 dB clear; 198 is refused as inconsistent with the model's defect, with
+// the reason in report.json, and nothing is fitted. Catches: the threshold compared with the line
+// level instead of its prominence, the floor of harmonic 1 taken from another feature, the rule
+// skipped in the job.
+TEST(AdequacyTest, Record198IsInconsistentWithTheModelsDefectAnd131IsNot) {
+  for (const char* r : {"131", "198"}) {
+    if (!std::filesystem::exists(DataDir() + "/" + r + ".mat")) {
+      GTEST_SKIP() << "no CWRU record " << r << " in " << DataDir();
+    }
+  }
+  const std::string dir = std::string(BEARINGCAL_SOURCE_DIR) + "/configs/calibrations/";
+  CalibrationConfig config;
+  std::string error;
+  ASSERT_TRUE(LoadCalibrationConfig(dir + "calibrate_198.yaml", &config, &error)) << error;
+  CalibrationJob job;
+  JobFailure failure;
+  EXPECT_FALSE(PrepareCalibrationJob(config, {}, &job, &failure));
+  EXPECT_EQ(failure.kind, JobFailure::Kind::kInadequate);
+  ASSERT_EQ(job.adequacy.size(), 1u);
+  EXPECT_FALSE(job.adequacy[0].adequate);
+  EXPECT_GT(job.adequacy[0].prominence_db, 0.0);
+  EXPECT_LT(job.adequacy[0].prominence_db, 8.0);
+  EXPECT_NE(failure.message.find("record 198 is inconsistent with the model's defect"),
+            std::string::npos)
+      << failure.message;
+  const nlohmann::json j = InadequacyJson(job);
+  EXPECT_EQ(j.at("status"), "inadequate");
+  EXPECT_EQ(j.at("records").at(0).at("name"), "198");
+  EXPECT_FALSE(j.at("records").at(0).at("adequate").get<bool>());
+  EXPECT_EQ(j.at("records").at(0).at("min_prominence_db").get<double>(), 10.0);
+
+  ASSERT_TRUE(LoadCalibrationConfig(dir + "calibrate_131.yaml", &config, &error)) << error;
+  ASSERT_TRUE(PrepareCalibrationJob(config, {}, &job, &failure)) << failure.message;
+  ASSERT_EQ(job.adequacy.size(), 1u);
+  EXPECT_TRUE(job.adequacy[0].adequate);
+  EXPECT_GT(job.adequacy[0].prominence_db, 25.0);
+  // The same record with the rule off for 198: the job prepares.
+  ASSERT_TRUE(LoadCalibrationConfig(dir + "calibrate_198.yaml", &config, &error)) << error;
+  config.features.min_line_prominence_db = 0.0;
+  EXPECT_TRUE(PrepareCalibrationJob(config, {}, &job, &failure)) << failure.message;
+}
+
+}  // namespace
+}  // namespace bearingcal

@@ -827,6 +827,21 @@ TEST_F(CliTest, CalibrateBadConfigIsRefusedBeforeAnythingRuns) {
   EXPECT_TRUE(HasText(h.out, "--out_dir"));
 }
 
+TEST_F(CliTest, CalibrateOfARecordInconsistentWithTheModelExitsWithEight) {
+  // CWRU 198's BPFO line barely stands above its floor: the fit is refused as inadequate, and
+  // report.json (no md, no html) says why; nothing else is written.
+  if (!fs::exists(CwruRecord("198"))) GTEST_SKIP() << "no CWRU record 198";
+  const RunResult r =
+      Run("calibrate --config=" + Quote(Config("calibrations/calibrate_198.yaml")) + " --out_dir=out");
+  EXPECT_EQ(r.exit_code, 8) << r;
+  EXPECT_TRUE(HasText(r.err, "record 198 is inconsistent with the model's defect"));
+  EXPECT_TRUE(HasText(r.out, "status: inadequate"));
+  const json j = json::parse(ReadFile(work_ / "out" / "report.json"));
+  EXPECT_EQ(j["status"], "inadequate");
+  EXPECT_LT(j["records"][0]["prominence_db"].get<double>(), 10.0);
+  EXPECT_FALSE(fs::exists(work_ / "out" / "report.html"));
+}
+
 TEST_F(CliTest, CalibrateRecordOverride) {
   // What a calibrate item with `record:` runs: the config's records replaced by that file.
   const std::string config = Config("calibrations/calibrate_131.yaml");

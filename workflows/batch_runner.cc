@@ -160,13 +160,13 @@ bool Publish(const std::string& staging, const std::string& final_dir, std::stri
   return true;
 }
 
-// Done items: an item.json with status ok or not_converged and this fingerprint.
+// Done items: an item.json with status ok, not_converged or inadequate and this fingerprint.
 bool IsDone(const std::string& final_dir, const std::string& fingerprint, bool* changed) {
   json status;
   *changed = false;
   if (!ReadJsonFile(final_dir + "/item.json", &status) || !status.is_object()) return false;
   const std::string s = status.value("status", "");
-  if (s != "ok" && s != "not_converged") return false;
+  if (s != "ok" && s != "not_converged" && s != "inadequate") return false;
   if (status.value("fingerprint", "") != fingerprint) {
     *changed = true;
     return false;

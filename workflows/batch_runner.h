@@ -5,7 +5,8 @@
 //
 // Each item runs as its own process (the command the caller gives for it), with stdout and stderr
 // kept in the item's folder. Layout of out_dir:
-//   <name>/item.json        status (ok | not_converged | failed), exit code, error, wall time,
+//   <name>/item.json        status (ok | not_converged | inadequate | failed), exit code, error,
+//                           wall time,
 //                           the command, the fingerprint of the item; beside it the
 //                           item's outputs (report.json/md/html; signal.mat and simulation.json;
 //                           diagnosis.json and ses.svg) and stdout.txt, stderr.txt
@@ -13,9 +14,9 @@
 // (summary.csv and summary.md are the front end's, reports/batch_summary.h.) An item is worked on
 // in .staging/<name>/ and renamed to <name>/ only when it has ended, so an item folder is always
 // complete. Started again, a batch skips every item whose folder holds an item.json with status
-// ok or not_converged and the same fingerprint (sha256 of the tool version, the command and the
-// text of the item's config file); failed items and items whose entry or config file changed are
-// redone. A changed file that the config refers to (a run config, a record) does not change the
+// ok, not_converged or inadequate and the same fingerprint (sha256 of the tool version, the
+// command and the text of the item's config file); failed items and items whose entry or config
+// file changed are redone. A changed file that the config refers to (a run config, a record) does not change the
 // fingerprint: delete the item's folder to redo it.
 //
 // Reproducible: each item is an independent process whose numbers depend on its config, data and
@@ -40,8 +41,8 @@ namespace bearingcal {
 // is the executable (left out of the fingerprint, so that a moved build redoes nothing).
 using BatchItemCommand = std::function<std::vector<std::string>(const BatchItem&)>;
 
-// The status of an item whose process exited with `exit_code`: "ok", "not_converged" or
-// "failed".
+// The status of an item whose process exited with `exit_code`: "ok", "not_converged",
+// "inadequate" or "failed".
 using BatchItemStatusOf = std::function<std::string(int exit_code)>;
 
 struct BatchRunOptions {

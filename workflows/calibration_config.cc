@@ -77,6 +77,7 @@ void ReadSolveOptions(YamlMap& cal, CalibrationConfig* config, ConfigErrors& err
   cal.GetInRange("segment_s", &f.segment_s, 0.2, 10.0, false, "s", &errors, false);
   cal.Get("shape_bands", &f.shape_bands, &errors, false);
   cal.Get("psd_bands", &f.psd_bands, &errors, false);
+  cal.Get("min_line_prominence_db", &f.min_line_prominence_db, &errors, false);
   std::vector<double> psd_range;
   if (cal.Get("psd_range_hz", &psd_range, &errors, false)) {
     if (psd_range.size() != 2) {

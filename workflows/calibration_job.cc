@@ -17,6 +17,21 @@ bool Failed(JobFailure::Kind kind, std::string message, JobFailure* failure) {
   return false;
 }
 
+// Every fitted record must show the line the model's defect makes (CheckAdequacy).
+bool CheckRecordsAdequate(CalibrationJob* job, JobFailure* failure) {
+  job->adequacy.clear();
+  std::string reasons;
+  for (const CalibrationRecord& r : job->records) {
+    job->adequacy.push_back(CheckAdequacy(r.features, job->config.features));
+    if (!job->adequacy.back().adequate) {
+      reasons += (reasons.empty() ? "" : "; ") + job->adequacy.back().reason;
+    }
+  }
+  if (reasons.empty()) return true;
+  return Failed(JobFailure::Kind::kInadequate, job->config.path + ": " + reasons, failure);
+}
+
+
 }  // namespace
 
 bool PrepareCalibrationJob(const CalibrationConfig& config, const RecordOverride& override_record,
@@ -45,7 +60,7 @@ bool PrepareCalibrationJob(const CalibrationConfig& config, const RecordOverride
   if (!MakeFreeParameters(c, 0.5 * (band.lo_hz + band.hi_hz), &job->free, &error)) {
     return Failed(JobFailure::Kind::kBadInput, error, failure);
   }
-  return true;
+  return CheckRecordsAdequate(job, failure);
 }
 
 bool RunCalibrationJob(CalibrationJob* job, const JitterProgress& progress, JobFailure* failure) {

@@ -38,7 +38,9 @@ namespace bearingcal {
 // Why a job could not be run: the input (config, records, parameters) or the model (it cannot be
 // simulated as configured, or the solver could not start).
 struct JobFailure {
-  enum class Kind { kBadInput, kModelFailure };
+  // kInadequate: a record is inconsistent with the model's defect (CheckAdequacy); the job's
+  // `adequacy` says which and why.
+  enum class Kind { kBadInput, kModelFailure, kInadequate };
   Kind kind = Kind::kBadInput;
   std::string message;
 };
@@ -67,6 +69,8 @@ struct CalibrationJob {
   std::vector<FreeParameter> free;
   CalibrationResult result;
   std::vector<SlipJitterPoint> jitter_profile;  // empty unless config.slip_jitter_grid
+  // The adequacy of each fitted record (calibrate/features.h), in the order of `records`.
+  std::vector<Adequacy> adequacy;
   std::vector<RecordFit> validation_fits;       // one per validation record
   double validation_gap_rms_nominal_db = 0.0;   // over every validation line
   double validation_gap_rms_predicted_db = 0.0;
