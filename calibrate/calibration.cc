@@ -207,6 +207,38 @@ class RecordCost final : public ceres::CostFunction {
   std::shared_ptr<const RecordEvaluator> e_;
 };
 
+// The priors of the free parameters that have one: residual k is (z_i − z_prior,i)/σ_z,i.
+class PriorCost final : public ceres::CostFunction {
+ public:
+  explicit PriorCost(const std::vector<FreeParameter>& free) : n_(static_cast<int>(free.size())) {
+    for (int i = 0; i < n_; ++i) {
+      if (!free[i].has_prior) continue;
+      CHECK_GT(free[i].prior_z_sd, 0.0) << free[i].name << ": a prior needs a positive spread";
+      index_.push_back(i);
+      center_.push_back(free[i].PriorZ());
+      sd_.push_back(free[i].prior_z_sd);
+    }
+    set_num_residuals(static_cast<int>(index_.size()));
+    mutable_parameter_block_sizes()->push_back(n_);
+  }
+  bool empty() const { return index_.empty(); }
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const double* z = parameters[0];
+    for (size_t k = 0; k < index_.size(); ++k) residuals[k] = (z[index_[k]] - center_[k]) / sd_[k];
+    if (jacobians != nullptr && jacobians[0] != nullptr) {
+      std::fill(jacobians[0], jacobians[0] + index_.size() * n_, 0.0);
+      for (size_t k = 0; k < index_.size(); ++k) jacobians[0][k * n_ + index_[k]] = 1.0 / sd_[k];
+    }
+    return true;
+  }
+
+ private:
+  int n_;
+  std::vector<int> index_;
+  std::vector<double> center_, sd_;
+};
+
 // The residual functor for central differences.
 struct RecordFunctor {
   std::shared_ptr<const RecordEvaluator> e;
@@ -254,6 +286,7 @@ class Problem {
       }
       problem.AddResidualBlock(cost, nullptr, fit.z.data());
     }
+    AddPriors(&problem, fit.z.data());
     for (int i = 0; i < n; ++i) {
       problem.SetParameterLowerBound(fit.z.data(), i, free_[i].SolverLower());
       problem.SetParameterUpperBound(fit.z.data(), i, free_[i].SolverUpper());
@@ -283,8 +316,35 @@ class Problem {
       if (!e->Evaluate(z.data(), r.data(), nullptr, &error)) return false;
       for (double v : r) total += 0.5 * v * v;
     }
+    const PriorCost prior(free_);
+    if (!prior.empty()) {
+      std::vector<double> r(prior.num_residuals());
+      const double* block[] = {z.data()};
+      prior.Evaluate(block, r.data(), nullptr);
+      for (double v : r) total += 0.5 * v * v;
+    }
     *cost = total;
     return true;
+  }
+
+  // The priors' residual block on z, if any parameter has a prior.
+  void AddPriors(ceres::Problem* problem, double* z) const {
+    auto prior = std::make_unique<PriorCost>(free_);
+    if (!prior->empty()) problem->AddResidualBlock(prior.release(), nullptr, z);
+  }
+
+  // The priors' residuals and their Jacobian rows (row-major, n columns) at z, appended.
+  void AppendPriorRows(const std::vector<double>& z, std::vector<double>* residuals,
+                       std::vector<double>* jacobian) const {
+    const PriorCost prior(free_);
+    if (prior.empty()) return;
+    const int n = static_cast<int>(free_.size()), k = prior.num_residuals();
+    std::vector<double> r(k), j(static_cast<size_t>(k) * n);
+    const double* block[] = {z.data()};
+    double* jac[] = {j.data()};
+    prior.Evaluate(block, r.data(), jac);
+    residuals->insert(residuals->end(), r.begin(), r.end());
+    jacobian->insert(jacobian->end(), j.begin(), j.end());
   }
 
   // Covariance of z (whitened residuals: (JᵀJ)⁻¹) by Ceres with DENSE_SVD.
@@ -295,6 +355,7 @@ class Problem {
     ceres::Problem problem(po);
     const int n = static_cast<int>(free_.size());
     for (const auto& e : evaluators_) problem.AddResidualBlock(new RecordCost(e), nullptr, z.data());
+    AddPriors(&problem, z.data());
     ceres::Covariance::Options co;
     co.algorithm_type = ceres::DENSE_SVD;
     co.null_space_rank = 0;  // a rank-deficient fit fails loudly (AnalyzeUncertainty says why)
@@ -634,6 +695,8 @@ void AnalyzeOptimum(const Problem& problem, const std::vector<FreeParameter>& fr
     jac_all.insert(jac_all.end(), jj.begin(), jj.end());
     res_all.insert(res_all.end(), rr.begin(), rr.end());
   }
+  // The priors are data about the parameters: their rows enter the analysis (a posterior).
+  if (evaluated) problem.AppendPriorRows(z_best, &res_all, &jac_all);
   std::string why;
   UncertaintyOptions uo;
   uo.scaling = options.noise_scaling;

@@ -97,6 +97,14 @@ struct FreeParameter {
   std::string name, unit;
   double initial = 0, lower = 0, upper = 0;
   bool log_scale = true;
+  // A prior (docs/model.md §12.4), Gaussian in the solver variable z: for a log-scaled parameter a
+  // log-normal of median prior_center and factor e^prior_z_sd (one standard deviation), for a
+  // linear one a normal of mean prior_center and sd prior_z_sd·(upper − lower). The calibration
+  // adds (z − ToSolver(prior_center))/prior_z_sd to its residuals: a MAP estimate.
+  bool has_prior = false;
+  double prior_center = 0, prior_z_sd = 0;
+
+  double PriorZ() const { return ToSolver(prior_center); }
 
   double ToSolver(double value) const {
     return log_scale ? std::log(value) : value / (upper - lower);

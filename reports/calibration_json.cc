@@ -47,6 +47,29 @@ json CalibrationReportJson(const CalibrationConfig& config,
                       {"bootstrap_std", e.bootstrap_std},
                       {"bootstrap_ci95", {e.bootstrap_low, e.bootstrap_high}},
                       {"at_bound", e.at_bound}});
+    if (e.spec.has_prior) {
+      // What the data did to the prior: the MAP estimate's distance from the prior's centre and
+      // the posterior's spread, both in the prior's standard deviations (solver variable z).
+      const double z = e.spec.ToSolver(e.value);
+      const double posterior_z_sd = e.std_error / e.spec.Derivative(z);
+      const double ratio = posterior_z_sd / e.spec.prior_z_sd;
+      const double moved = (z - e.spec.PriorZ()) / e.spec.prior_z_sd;
+      std::string verdict = "determined by the data";
+      if (!(ratio < 0.9)) verdict = "the prior's: the data add little";
+      else if (!(ratio < 0.5)) verdict = "shared by the prior and the data";
+      json prior = {{"kind", e.spec.log_scale ? "lognormal" : "normal"},
+                    {e.spec.log_scale ? "median" : "mean", e.spec.prior_center},
+                    {e.spec.log_scale ? "factor" : "sd",
+                     e.spec.log_scale ? std::exp(e.spec.prior_z_sd)
+                                      : e.spec.prior_z_sd * (e.spec.upper - e.spec.lower)},
+                    {"posterior_to_prior_sd", ratio},
+                    {"moved_prior_sds", moved},
+                    {"verdict", verdict}};
+      for (const ParameterSpec& spec : config.parameters) {
+        if (spec.name == e.spec.name && !spec.prior_source.empty()) prior["source"] = spec.prior_source;
+      }
+      params.back()["prior"] = prior;
+    }
   }
   if (!records.empty()) {
     for (const ParameterInfo& info : AllParameters()) {

@@ -144,3 +144,82 @@ TEST(AdequacyTest, Record198IsInconsistentWithTheModelsDefectAnd131IsNot) {
 
 }  // namespace
 }  // namespace bearingcal
+
+namespace bearingcal {
+namespace {
+
+// Priors (docs/model.md §12.4) against the linear-Gaussian closed form: a prior of standard
+// deviation σ_p centred at c on a parameter that the data put at z with standard deviation σ_d
+// (solver variable) moves the estimate to z + σ_d²/(σ_d² + σ_p²)·(c − z) and gives it the
+// posterior standard deviation (1/σ_d² + 1/σ_p²)^−½. With σ_p = σ_d and c one σ_d above z: half a
+// σ_d up, σ_d/√2. The twin of 131 (three parameters, the load correlated with the others) is
+// near enough to linear for 10 %. Catches: the prior's residual with the wrong sign or scale
+// (factor for its log), the prior left out of the covariance or of the cost, a linear prior on
+// a log-scaled parameter; report.json's verdict and ratios.
+TEST(PriorTest, ALogNormalPriorCombinesWithTheDataAsGaussiansDo) {
+  const std::string path =
+      std::string(BEARINGCAL_SOURCE_DIR) + "/configs/calibrations/twin_131.yaml";
+  CalibrationConfig config;
+  std::string error;
+  ASSERT_TRUE(LoadCalibrationConfig(path, &config, &error)) << error;
+  const auto load_estimate = [&](const CalibrationConfig& c, double* z, double* sz,
+                                 nlohmann::json* report) {
+    TwinJob job;
+    JobFailure failure;
+    ASSERT_TRUE(PrepareTwinJob(c, path, &job, &failure)) << failure.message;
+    ASSERT_TRUE(RunTwinJob(&job, &failure)) << failure.message;
+    const ParameterEstimate& e = job.result.parameters.at(2);
+    ASSERT_EQ(e.spec.name, "radial_load");
+    *z = std::log(e.value);
+    *sz = e.std_error / e.value;
+    *report = TwinJobJson(job);
+  };
+  double z0 = 0, s0 = 0, z1 = 0, s1 = 0;
+  nlohmann::json r0, r1;
+  load_estimate(config, &z0, &s0, &r0);
+  ASSERT_GT(s0, 0.0);
+  EXPECT_FALSE(r0.at("parameters").at(2).contains("prior"));
+  ParameterSpec& spec = config.parameters.at(2);
+  spec.prior_kind = "lognormal";
+  spec.prior_center = std::exp(z0 + s0);
+  spec.prior_spread = std::exp(s0);
+  spec.prior_source = "test";
+  load_estimate(config, &z1, &s1, &r1);
+  EXPECT_NEAR((z1 - z0) / s0, 0.5, 0.1);
+  EXPECT_NEAR(s1 / s0, 1.0 / std::sqrt(2.0), 0.1);
+  const nlohmann::json& prior = r1.at("parameters").at(2).at("prior");
+  EXPECT_EQ(prior.at("kind"), "lognormal");
+  EXPECT_NEAR(prior.at("posterior_to_prior_sd").get<double>(), 1.0 / std::sqrt(2.0), 0.1);
+  EXPECT_NEAR(prior.at("moved_prior_sds").get<double>(), -0.5, 0.1);
+  EXPECT_EQ(prior.at("verdict"), "shared by the prior and the data");
+  EXPECT_EQ(prior.at("source"), "test");
+}
+
+TEST(PriorTest, PriorsOutsideTheBoundsOrOfTheWrongKindAreRefused) {
+  const std::string dir = ::testing::TempDir();
+  const std::string path = dir + "/prior_cal.yaml";
+  const auto load = [&](const std::string& parameter) {
+    std::ofstream(path) << "model: " << BEARINGCAL_SOURCE_DIR
+                        << "/configs/runs/cwru_131_outer_007.yaml\ncalibration:\n  parameters:\n"
+                        << parameter;
+    CalibrationConfig c;
+    std::string error;
+    EXPECT_FALSE(LoadCalibrationConfig(path, &c, &error));
+    return error;
+  };
+  std::string e = load("    - {name: radial_load, initial: 500, lower: 100, upper: 3000, "
+                       "prior: {median: 5000, factor: 1.5}}\n");
+  EXPECT_NE(e.find("prior median 5000.000000 lies outside the bounds"), std::string::npos) << e;
+  e = load("    - {name: radial_load, initial: 500, lower: 100, upper: 3000, "
+           "prior: {mean: 500, sd: 100}}\n");
+  EXPECT_NE(e.find("is solved on a log scale: give {median, factor}"), std::string::npos) << e;
+  e = load("    - {name: radial_load, initial: 500, lower: 100, upper: 3000, "
+           "prior: {median: 500, factor: 0.5}}\n");
+  EXPECT_NE(e.find("factor"), std::string::npos) << e;
+  e = load("    - {name: radial_load, initial: 500, lower: 100, upper: 3000, "
+           "prior: {median: 500, factr: 1.5}}\n");
+  EXPECT_NE(e.find("factr"), std::string::npos) << e;
+}
+
+}  // namespace
+}  // namespace bearingcal

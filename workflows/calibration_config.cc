@@ -7,6 +7,7 @@
 #include <limits>
 #include <sstream>
 
+#include "base/error.h"
 #include "base/strings.h"
 #include "data/file_util.h"
 #include "data/recording.h"
@@ -40,7 +41,7 @@ void ReadModel(YamlMap& top, const std::string& path, CalibrationConfig* config,
   }
 }
 
-// records: or validation_records: a list of {path, channel, radial_load_n}.
+// records: or validation_records: a list of {path, channel, radial_load_n, defect_length_in}.
 void ReadRecords(YamlMap& top, const char* key, std::vector<RecordSpec>* out,
                  ConfigErrors& errors) {
   std::vector<YamlMap> records;
@@ -62,6 +63,11 @@ void ReadRecords(YamlMap& top, const char* key, std::vector<RecordSpec>* out,
     }
     r.GetChoice("channel", {"DE", "FE", "BA"}, &spec.channel, &errors, false);
     r.GetInRange("radial_load_n", &spec.radial_load_n, 0.0, 1e6, true, "N", &errors, false);
+    double length_in = 0.0;
+    if (r.GetInRange("defect_length_in", &length_in, 0.0, 1.0, true, "in", &errors, false,
+                     "the record's defect length, e.g. 0.021 for CWRU 234")) {
+      spec.defect_length_m = length_in * 0.0254;
+    }
     r.CheckUnknownKeys(&errors);
     out->push_back(spec);
   }
@@ -197,6 +203,27 @@ void CheckPathModeParameter(const FreeParameter& fp, const std::string& where,
   }
 }
 
+// A parameter's prior: {median, factor} (log-normal) or {mean, sd} (normal), and its source.
+void ReadPrior(YamlMap& p, ParameterSpec* spec, ConfigErrors& errors) {
+  YamlMap prior;
+  if (!p.GetMap("prior", &prior, &errors, false)) return;
+  const bool lognormal = prior.Has("median") || prior.Has("factor");
+  spec->prior_kind = lognormal ? "lognormal" : "normal";
+  if (lognormal) {
+    prior.Get("median", &spec->prior_center, &errors, true, "the prior's median, e.g. 500");
+    prior.GetInRange("factor", &spec->prior_spread, 1.0, 1e6, true, "", &errors, true,
+                     "one standard deviation as a factor, e.g. 1.5 (median x/÷ 1.5)");
+  } else {
+    prior.Get("mean", &spec->prior_center, &errors, true,
+              "the prior's mean (or median and factor for a log-normal)");
+    prior.GetInRange("sd", &spec->prior_spread, 0.0, 1e12, true, "", &errors, true,
+                     "its standard deviation, > 0");
+  }
+  prior.Get("source", &spec->prior_source, &errors, false,
+            "where the figure comes from, e.g. a handbook or the rig's drawing");
+  prior.CheckUnknownKeys(&errors);
+}
+
 // calibration.parameters: the free parameters with bounds, and the profiled names among them.
 void ReadParameters(YamlMap& cal, CalibrationConfig* config, ConfigErrors& errors) {
   SolveOptions& s = config->solve;
@@ -211,6 +238,7 @@ void ReadParameters(YamlMap& cal, CalibrationConfig* config, ConfigErrors& error
       spec.has_initial = p.Get("initial", &spec.initial, &errors, false);
       p.Get("lower", &spec.lower, &errors, true);
       p.Get("upper", &spec.upper, &errors, true);
+      ReadPrior(p, &spec, errors);
       p.CheckUnknownKeys(&errors);
       if (!spec.name.empty()) {
         if (!spec.has_initial && spec.name != "resonator_frequency_hz") {
@@ -223,6 +251,7 @@ void ReadParameters(YamlMap& cal, CalibrationConfig* config, ConfigErrors& error
           errors.Add(why);
         } else {
           CheckPathModeParameter(fp, spec.where, config->model, errors);
+          if (!ApplyParameterPrior(spec, &fp, &why)) errors.Add(why);
         }
       }
       config->parameters.push_back(spec);
@@ -301,6 +330,32 @@ bool LoadCalibrationConfig(const std::string& path, CalibrationConfig* config, s
   return true;
 }
 
+// The prior of `spec` on fp, in its solver variable; false for one outside the bounds or of the
+// wrong kind for the parameter's scale.
+bool ApplyParameterPrior(const ParameterSpec& spec, FreeParameter* fp, std::string* error) {
+  if (spec.prior_kind.empty()) return true;
+  const std::string at = spec.where + ": parameter '" + spec.name + "': prior ";
+  if (!(spec.prior_center >= fp->lower && spec.prior_center <= fp->upper)) {
+    return Fail(error, at + (spec.prior_kind == "lognormal" ? "median " : "mean ") +
+                           Fixed(spec.prior_center, 6) + " lies outside the bounds [" +
+                           Fixed(fp->lower, 6) + ", " + Fixed(fp->upper, 6) +
+                           "]; move it inside or widen the bounds");
+  }
+  if (spec.prior_kind == "lognormal" && !fp->log_scale) {
+    return Fail(error, at + "{median, factor} is log-normal, for a positive parameter with "
+                            "positive bounds; give {mean, sd}");
+  }
+  if (spec.prior_kind == "normal" && fp->log_scale) {
+    return Fail(error, at + "{mean, sd} is for a linear parameter; " + spec.name +
+                           " is solved on a log scale: give {median, factor}");
+  }
+  fp->has_prior = true;
+  fp->prior_center = spec.prior_center;
+  fp->prior_z_sd = spec.prior_kind == "lognormal" ? std::log(spec.prior_spread)
+                                                  : spec.prior_spread / (fp->upper - fp->lower);
+  return true;
+}
+
 bool MakeFreeParameters(const CalibrationConfig& c, double band_centre_hz,
                         std::vector<FreeParameter>* free, std::string* error) {
   free->clear();
@@ -309,6 +364,7 @@ bool MakeFreeParameters(const CalibrationConfig& c, double band_centre_hz,
     double initial = p.initial;
     if (!p.has_initial) initial = std::clamp(band_centre_hz, p.lower, p.upper);
     if (!MakeFreeParameter(p.name, initial, p.lower, p.upper, p.where, &fp, error)) return false;
+    if (!ApplyParameterPrior(p, &fp, error)) return false;
     free->push_back(fp);
   }
   return CheckParameterSet(*free, error);
@@ -324,8 +380,17 @@ bool PrepareRecords(const CalibrationConfig& c, const std::vector<RecordSpec>& s
     if (!ReadRecording(spec.path, ro, &rec, error)) return false;
     ModelParameters<double> base = c.model.params;
     if (spec.radial_load_n > 0) base.radial_load_n = spec.radial_load_n;
+    ModelSetup setup = c.model.setup;
+    if (spec.defect_length_m > 0) {
+      setup.defect.length_m = spec.defect_length_m;
+      std::string why;
+      if (!setup.IsValid(&why)) {
+        *error = c.path + ": record " + spec.path + ": defect_length_in: " + why;
+        return false;
+      }
+    }
     CalibrationRecord r;
-    if (!PrepareRecord(rec, c.model.setup, base, c.model.simulation, c.features, &r, error)) {
+    if (!PrepareRecord(rec, setup, base, c.model.simulation, c.features, &r, error)) {
       *error = c.path + ": " + *error;
       return false;
     }

@@ -6,6 +6,7 @@
 //     - path: ${BEARINGCAL_DATA_DIR}/131.mat
 //       channel: DE                     # optional (DE)
 //       radial_load_n: 500              # optional: this record's load (else the model's)
+//       defect_length_in: 0.021         # optional: this record's defect length (else the model's)
 //   validation_records:                 # optional, same form: predicted with the fit, not fitted
 //   calibration:
 //     family: bpfo                      # bpfo | bpfi | bsf2
@@ -47,6 +48,9 @@ namespace bearingcal {
 struct RecordSpec {
   std::string path, channel = "DE";
   double radial_load_n = 0;  // 0: the model's
+  // This record's defect length (the CWRU fault diameter), m; 0: the model's. The only change a
+  // prediction of another defect size needs (e.g. 234, 0.021 in, from a fit of 130-133).
+  double defect_length_m = 0;
 };
 
 struct ParameterSpec {
@@ -54,6 +58,11 @@ struct ParameterSpec {
   bool has_initial = false;
   double initial = 0, lower = 0, upper = 0;
   std::string where;  // "FILE:LINE" of its entry
+  // prior: {median, factor} (log-normal, positive parameters) or {mean, sd} (normal); none when
+  // prior_kind is empty.
+  std::string prior_kind;  // "", "lognormal", "normal"
+  double prior_center = 0, prior_spread = 0;  // median and factor, or mean and sd
+  std::string prior_source;                    // where the figure comes from (report.json)
 };
 
 struct TwinSpec {
@@ -90,6 +99,11 @@ struct CalibrationConfig {
 // key): unknown keys, unknown parameter names, bounds, a record file that does not exist, a
 // twin truth for a parameter that is not free. Nothing is simulated.
 bool LoadCalibrationConfig(const std::string& path, CalibrationConfig* config, std::string* error);
+
+// Puts the prior of `spec` (if any) on fp, in its solver variable; false with a message naming
+// the entry for a prior outside the bounds or of the wrong kind for the parameter's scale
+// ({median, factor} for a log-scaled parameter, {mean, sd} for a linear one).
+bool ApplyParameterPrior(const ParameterSpec& spec, FreeParameter* fp, std::string* error);
 
 // The free parameters of `config`, each with its bounds; a parameter without an initial value
 // starts at band_centre_hz clamped to its bounds (meant for resonator_frequency_hz). Fails with

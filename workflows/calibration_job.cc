@@ -209,7 +209,8 @@ bool PrepareTwinJob(const CalibrationConfig& config, const std::string& source, 
     start = std::clamp(start, truth_set[i].lower, truth_set[i].upper);
     FreeParameter fp;
     if (!MakeFreeParameter(truth_set[i].name, start, truth_set[i].lower, truth_set[i].upper,
-                           c.parameters[i].where, &fp, &error)) {
+                           c.parameters[i].where, &fp, &error) ||
+        !ApplyParameterPrior(c.parameters[i], &fp, &error)) {
       return bad(error);
     }
     job->free.push_back(fp);
