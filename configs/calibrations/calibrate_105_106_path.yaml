@@ -1,0 +1,31 @@
+# CWRU 105 and 106 (inner race 0.007 in, 0 and 1 hp) fitted jointly with the transfer path and
+# the slip process, on the BPFI family.
+model: ../runs/cwru_105_inner_007_path.yaml
+records:
+  - {path: "${BEARINGCAL_DATA_DIR}/105.mat", channel: DE}
+  - {path: "${BEARINGCAL_DATA_DIR}/106.mat", channel: DE}
+calibration:
+  family: bpfi
+  harmonics: 5
+  band: protrugram
+  segment_s: 1.0
+  shape_bands: 8
+  psd_bands: 16
+  psd_range_hz: [2000, 4400]
+  mean_slip: record
+  cage_speed_sd_grid_percent: [0.5, 1, 2]
+  derivatives: autodiff
+  starts: 4
+  start_iterations: 3
+  refine: 2
+  max_iterations: 30
+  seed: 1
+  threads: 2
+  parameters:
+    - {name: path_mode1_frequency_hz, initial: 2800, lower: 2400, upper: 3100}
+    - {name: path_mode1_damping_ratio, initial: 0.01, lower: 0.002, upper: 0.2}
+    - {name: path_mode1_mass_kg, initial: 5.0, lower: 0.05, upper: 200}
+    - {name: path_mode2_frequency_hz, initial: 3350, lower: 3100, upper: 4000}
+    - {name: path_mode2_damping_ratio, initial: 0.01, lower: 0.002, upper: 0.2}
+    - {name: path_mode2_mass_kg, initial: 5.0, lower: 0.05, upper: 200}
+

@@ -1,0 +1,39 @@
+# A twin of 131 with the transfer path (issue 12): the "measured" record is the path model at the
+# joint 130-133 fit's values (calibrate_130_133_path.yaml), with its own cage-speed realisation
+# (twin.seed) and white noise; the fit starts 30 % off and recovers the six path parameters from
+# the SES lines, the band shape and the spectrum. scripts/twin_coverage.sh runs it over 20 seeds.
+model: ../runs/cwru_131_outer_007_path.yaml
+calibration:
+  family: bpfo
+  harmonics: 5
+  band: protrugram
+  segment_s: 1.0
+  shape_bands: 8
+  psd_bands: 16
+  psd_range_hz: [2000, 4400]
+  derivatives: autodiff
+  starts: 0
+  refine: 1
+  max_iterations: 30
+  seed: 1
+  threads: 2
+  parameters:
+    - {name: path_mode1_frequency_hz, initial: 2800, lower: 2400, upper: 3100}
+    - {name: path_mode1_damping_ratio, initial: 0.01, lower: 0.002, upper: 0.2}
+    - {name: path_mode1_mass_kg, initial: 5.0, lower: 0.05, upper: 200}
+    - {name: path_mode2_frequency_hz, initial: 3350, lower: 3100, upper: 4000}
+    - {name: path_mode2_damping_ratio, initial: 0.01, lower: 0.002, upper: 0.2}
+    - {name: path_mode2_mass_kg, initial: 5.0, lower: 0.05, upper: 200}
+twin:
+  duration_s: 8
+  noise_rms_fraction: 0.2
+  slip_jitter_rad: 0
+  seed: 7
+  start_offset: 0.3
+  truth:
+    path_mode1_frequency_hz: 2856
+    path_mode1_damping_ratio: 0.005
+    path_mode1_mass_kg: 4.7
+    path_mode2_frequency_hz: 3345
+    path_mode2_damping_ratio: 0.0092
+    path_mode2_mass_kg: 3.15
