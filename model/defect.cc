@@ -4,6 +4,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "glog/logging.h"
+
 namespace bearingcal {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
@@ -50,6 +52,8 @@ const char* DefectProfileName(DefectProfile profile) {
       return "half_sine";
     case DefectProfile::kSineEntryFlatExit:
       return "sine_entry";
+    case DefectProfile::kEdmPit:
+      return "edm_pit";
   }
   return "?";
 }
@@ -94,6 +98,12 @@ DefectGeometry ComputeDefectGeometry(const DefectSpec& spec, const BearingGeomet
   const double inner_sag = spec.race_curvature ? Sagitta(g.InnerRaceRadius(), L) : 0.0;
   const double radius = SurfaceRadius(spec.location, g);
   out.window_rad = 2.0 * std::asin(std::min(1.0, L / (2.0 * radius)));
+  out.pit_length_m = L;
+  out.ball_radius_m = r;
+  out.race_radius_m = !spec.race_curvature ? 0.0
+                      : spec.location == DefectLocation::kOuterRace ? -g.OuterRaceRadius()
+                      : spec.location == DefectLocation::kInnerRace ? g.InnerRaceRadius()
+                                                                    : -g.OuterRaceRadius();
   switch (spec.location) {
     case DefectLocation::kOuterRace:
       out.effective_depth_m = std::min(spec.depth_m, ball_drop - outer_sag);
@@ -115,9 +125,25 @@ DefectGeometry ComputeDefectGeometry(const DefectSpec& spec, const BearingGeomet
   return out;
 }
 
-double DefectProfileValue(DefectProfile profile, double entry_fraction, double xi) {
+double DefectProfileValue(DefectProfile profile, double entry_fraction, double xi,
+                          const DefectGeometry* geometry) {
   if (!(xi >= 0.0 && xi <= 1.0)) return 0.0;
   switch (profile) {
+    case DefectProfile::kEdmPit: {
+      CHECK(geometry != nullptr) << "the EDM-pit profile needs the defect geometry";
+      // The ball's centre at distance s from the nearer edge; the relative sagitta of ball and
+      // race over the chord 2s, normalised by its value at s = L/2.
+      const double L = geometry->pit_length_m;
+      const auto drop = [&](double s) {
+        const double race = geometry->race_radius_m;
+        const double ball = Sagitta(geometry->ball_radius_m, 2.0 * s);
+        if (race == 0.0) return ball;
+        return race < 0.0 ? ball - Sagitta(-race, 2.0 * s) : ball + Sagitta(race, 2.0 * s);
+      };
+      const double peak = drop(0.5 * L);
+      if (!(peak > 0.0)) return 0.0;
+      return drop(std::min(xi, 1.0 - xi) * L) / peak;
+    }
     case DefectProfile::kRectangular:
       return 1.0;
     case DefectProfile::kHalfSine:

@@ -35,7 +35,12 @@
 namespace bearingcal {
 
 enum class DefectLocation { kNone, kOuterRace, kInnerRace, kBall };
-enum class DefectProfile { kRectangular, kHalfSine, kSineEntryFlatExit };
+// kEdmPit: the path of the ball's centre over a rectangular pit of length L (docs/model.md
+// §12.5): a ball of radius r pivots on the entry edge, its centre dropping by
+// (r − √(r² − s²)) ∓ (R − √(R² − s²)) at a distance s from the edge (R the race's radius, − for
+// the concave outer race, + for the inner), until it touches the exit edge too at s = L/2 (the
+// geometric cap, a slope discontinuity), then rises over the exit edge the same way.
+enum class DefectProfile { kRectangular, kHalfSine, kSineEntryFlatExit, kEdmPit };
 
 const char* DefectLocationName(DefectLocation location);
 const char* DefectProfileName(DefectProfile profile);
@@ -63,12 +68,17 @@ struct DefectGeometry {
   double effective_depth_m = 0.0;  // H_r against the outer race (the race of an outer defect)
   // Ball defects only: H_r against the inner race over H_r against the outer race.
   double inner_to_outer_depth_ratio = 1.0;
+  // kEdmPit: the pit length, the ball's radius and the defective race's signed radius (negative
+  // for the concave outer race: its surface bends towards the ball), m.
+  double pit_length_m = 0.0, ball_radius_m = 0.0, race_radius_m = 0.0;
 };
 
 DefectGeometry ComputeDefectGeometry(const DefectSpec& spec, const BearingGeometry& geometry);
 
-// Normalised drop s(ξ) ∈ [0, 1] for ξ = u/Δφ ∈ [0, 1]; 0 outside.
-double DefectProfileValue(DefectProfile profile, double entry_fraction, double xi);
+// Normalised drop s(ξ) ∈ [0, 1] for ξ = u/Δφ ∈ [0, 1]; 0 outside. kEdmPit needs `geometry`
+// (ComputeDefectGeometry's); the other profiles ignore it.
+double DefectProfileValue(DefectProfile profile, double entry_fraction, double xi,
+                          const DefectGeometry* geometry = nullptr);
 
 // How long one ball takes to cross the defect window at this speed, seconds.
 double DefectTransitTime(const DefectSpec& spec, const BearingGeometry& geometry, double shaft_rpm);

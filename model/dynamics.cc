@@ -267,10 +267,11 @@ void BallKinematics::Evaluate(double t, KinematicFrame* f) const {
     const double uo = Wrap2Pi(spin);
     const double ui = Wrap2Pi(spin - kPi);
     if (uo <= window) {
-      f->defect_drop[0] = DefectProfileValue(profile, entry, uo / window);
+      f->defect_drop[0] = DefectProfileValue(profile, entry, uo / window, &defect_);
     } else if (ui <= window) {
       f->defect_drop[0] =
-          defect_.inner_to_outer_depth_ratio * DefectProfileValue(profile, entry, ui / window);
+          defect_.inner_to_outer_depth_ratio *
+          DefectProfileValue(profile, entry, ui / window, &defect_);
     }
     return;
   }
@@ -292,7 +293,7 @@ void BallKinematics::Evaluate(double t, KinematicFrame* f) const {
     if (u > window) continue;
     // Outer race: the ball moves forward over the defect; inner race: the defect overtakes it.
     const double xi = loc == DefectLocation::kOuterRace ? u / window : (window - u) / window;
-    f->defect_drop[j] = DefectProfileValue(profile, entry, xi);
+    f->defect_drop[j] = DefectProfileValue(profile, entry, xi, &defect_);
   }
 }
 
@@ -349,7 +350,8 @@ std::vector<double> BallKinematics::DefectBreakpoints(double t0, double t1) cons
   if (setup_.defect.profile == DefectProfile::kSineEntryFlatExit) {
     edges.push_back(e * window);
     edges.push_back((1.0 - e) * window);
-  } else if (setup_.defect.profile == DefectProfile::kHalfSine) {
+  } else if (setup_.defect.profile == DefectProfile::kHalfSine ||
+             setup_.defect.profile == DefectProfile::kEdmPit) {
     edges.push_back(0.5 * window);
   }
   auto add_crossings = [&](double rate, double phase0) {

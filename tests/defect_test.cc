@@ -175,3 +175,49 @@ TEST(BallKinematics, AnglesFollowTheCage) {
 
 }  // namespace
 }  // namespace bearingcal
+
+namespace bearingcal {
+namespace {
+
+// The EDM pit (docs/model.md §12.5): the ball centre's drop over a 0.007 in pit in the 6205's outer
+// race, against the exact relative sagitta of ball (r = 3.970 mm) and race (R = D/2 + d/2,
+// 23.49 mm) over the chord 2s, s the distance to the nearer edge. Catches: the race's curvature
+// added instead of subtracted, the chord taken as s (not 2s), the profile not symmetric, the
+// cap (s = L/2) not at the centre, the inner race's sign.
+TEST(DefectProfile, EdmPitIsTheBallCentresPathOverTheEdges) {
+  const BearingGeometry g = Skf6205();
+  DefectSpec spec;
+  spec.location = DefectLocation::kOuterRace;
+  spec.profile = DefectProfile::kEdmPit;
+  spec.length_m = 0.007 * 0.0254;
+  const DefectGeometry dg = ComputeDefectGeometry(spec, g);
+  const double r = 0.5 * g.ball_diameter_m, R = g.OuterRaceRadius(), L = spec.length_m;
+  const auto exact = [&](double s) {
+    return (r - std::sqrt(r * r - s * s)) - (R - std::sqrt(R * R - s * s));
+  };
+  EXPECT_NEAR(dg.effective_depth_m, exact(0.5 * L), 1e-15);
+  EXPECT_NEAR(dg.effective_depth_m, 0.829e-6, 0.005e-6);  // docs/model.md §9, claim 11
+  for (double xi : {0.0, 0.1, 0.25, 0.4, 0.5, 0.6, 0.75, 0.9, 1.0}) {
+    const double s = std::min(xi, 1.0 - xi) * L;
+    EXPECT_NEAR(dg.effective_depth_m * DefectProfileValue(spec.profile, 0.2, xi, &dg), exact(s),
+                1e-18)
+        << xi;
+  }
+  // To leading order in s/r the drop is parabolic: a quarter of the cap at ξ = 1/4.
+  EXPECT_NEAR(DefectProfileValue(spec.profile, 0.2, 0.25, &dg), 0.25, 1e-4);
+  // A kink at the cap: rising before, falling after.
+  EXPECT_LT(DefectProfileValue(spec.profile, 0.2, 0.499, &dg), 1.0);
+  EXPECT_LT(DefectProfileValue(spec.profile, 0.2, 0.501, &dg), 1.0);
+  EXPECT_NEAR(DefectProfileValue(spec.profile, 0.2, 0.499, &dg),
+              DefectProfileValue(spec.profile, 0.2, 0.501, &dg), 1e-12);
+  // The inner race is convex: its curvature adds to the drop.
+  spec.location = DefectLocation::kInnerRace;
+  const DefectGeometry di = ComputeDefectGeometry(spec, g);
+  const double Ri = g.InnerRaceRadius();
+  const double s = 0.25 * L;
+  EXPECT_NEAR(di.effective_depth_m * DefectProfileValue(spec.profile, 0.2, 0.25, &di),
+              (r - std::sqrt(r * r - s * s)) + (Ri - std::sqrt(Ri * Ri - s * s)), 1e-18);
+}
+
+}  // namespace
+}  // namespace bearingcal

@@ -245,10 +245,13 @@ void ReadDefect(YamlMap& top, RunConfig* c, ConfigErrors* errors) {
                         : location == "ball"       ? DefectLocation::kBall
                                                    : DefectLocation::kNone;
     const bool needed = s.defect.location != DefectLocation::kNone;
-    defect.GetChoice("profile", {"rectangular", "half_sine", "sine_entry"}, &profile, errors,
-                     false);
+    defect.GetChoice("profile", {"rectangular", "half_sine", "sine_entry", "edm_pit"}, &profile,
+                     errors, false,
+                     "sine_entry (the paper's), rectangular, half_sine, or edm_pit (the ball "
+                     "centre's path over a rectangular pit, docs/model.md §12.5)");
     s.defect.profile = profile == "rectangular" ? DefectProfile::kRectangular
                        : profile == "half_sine" ? DefectProfile::kHalfSine
+                       : profile == "edm_pit"   ? DefectProfile::kEdmPit
                                                 : DefectProfile::kSineEntryFlatExit;
     const bool length_ok =
         defect.GetLength("length", &s.defect.length_m, 0.0, 0.1, true, errors, needed,

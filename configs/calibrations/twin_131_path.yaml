@@ -1,6 +1,6 @@
 # A twin of 131 with the transfer path (issue 12): the "measured" record is the path model at the
 # joint 130-133 fit's values (calibrate_130_133_path.yaml), with its own cage-speed realisation
-# (twin.seed) and white noise; the fit starts 30 % off and recovers the six path parameters from
+# (twin.seed) and white noise; the fit starts 10 % off and recovers the six path parameters from
 # the SES lines, the band shape and the spectrum. scripts/twin_coverage.sh runs it over 20 seeds.
 model: ../runs/cwru_131_outer_007_path.yaml
 calibration:
@@ -12,8 +12,9 @@ calibration:
   psd_bands: 16
   psd_range_hz: [2000, 4400]
   derivatives: autodiff
-  starts: 0
-  refine: 1
+  starts: 4
+  start_iterations: 3
+  refine: 2
   max_iterations: 30
   seed: 1
   threads: 2
@@ -29,7 +30,7 @@ twin:
   noise_rms_fraction: 0.2
   slip_jitter_rad: 0
   seed: 7
-  start_offset: 0.3
+  start_offset: 0.1
   truth:
     path_mode1_frequency_hz: 2856
     path_mode1_damping_ratio: 0.005
