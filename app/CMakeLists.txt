@@ -7,6 +7,7 @@ add_library(bearingcal_app_lib
   simulate_command.cc
   diagnose_command.cc
   study_command.cc
+  compare_command.cc
   batch_command.cc
 )
 add_library(bearingcal::app_lib ALIAS bearingcal_app_lib)

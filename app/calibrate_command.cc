@@ -135,6 +135,9 @@ int RunCheck(const std::string& config, std::ostream& out, std::ostream& err) {
       out << ")\n";
       break;
     }
+    case ConfigKind::kComparison:
+      out << "model comparison (" << c.items << " variants)\n";
+      break;
     case ConfigKind::kCalibration:
       out << "calibration config (" << c.free_parameters << " free parameters, " << c.records
           << " records" << (c.twin ? ", a twin section" : "") << ")\n";

@@ -21,6 +21,7 @@
 #include "app/batch_command.h"
 #include "app/calibrate_command.h"
 #include "app/commands.h"
+#include "app/compare_command.h"
 #include "data/file_util.h"
 
 DEFINE_string(bearing, "", "bearing definition YAML (configs/bearings/*.yaml)");
@@ -128,6 +129,9 @@ int RunReport(const char*) {
 int RunSummary(const char*) {
   return bearingcal::RunBatchSummary(FLAGS_manifest, FLAGS_out_dir, std::cout, std::cerr);
 }
+int RunCompareCommand(const char*) {
+  return bearingcal::RunCompare({FLAGS_config, FLAGS_out_dir, FLAGS_quiet}, std::cout, std::cerr);
+}
 int RunTwin(const char*) { return bearingcal::RunTwin(CalibrateFlags(), std::cout, std::cerr); }
 
 const std::map<std::string, Subcommand>& Subcommands() {
@@ -167,6 +171,10 @@ const std::map<std::string, Subcommand>& Subcommands() {
        {"fit free model parameters to measured envelope spectra (writes DIR/report.json)",
         "bearingcal calibrate --config=FILE --out_dir=DIR [--record=FILE [--channel=DE]] [--quiet]",
         {"config", "out_dir", "record", "channel", "quiet"}, RunCalibrate}},
+      {"compare",
+       {"fit named model variants (calibration configs) and rank them by out-of-sample gap, AIC",
+        "bearingcal compare --config=COMPARISON.yaml --out_dir=DIR [--quiet]",
+        {"config", "out_dir", "quiet"}, RunCompareCommand}},
       {"check",
        {"validate a run or calibration config, or a batch manifest, without running it",
         "bearingcal check --config=FILE",

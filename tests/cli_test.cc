@@ -842,6 +842,21 @@ TEST_F(CliTest, CalibrateOfARecordInconsistentWithTheModelExitsWithEight) {
   EXPECT_FALSE(fs::exists(work_ / "out" / "report.html"));
 }
 
+TEST_F(CliTest, CompareRefusesABadComparisonBeforeAnyFit) {
+  Write("one.yaml", "variants:\n  - {name: a, config: " + Quote(Config("calibrations/calibrate_131.yaml")) +
+                        "}\n");
+  RunResult r = Run("compare --config=one.yaml --out_dir=out");
+  EXPECT_EQ(r.exit_code, 2) << r;
+  EXPECT_TRUE(HasText(r.err, "a comparison needs at least two variants (got 1)"));
+  EXPECT_TRUE(NothingWrittenBut({"one.yaml"}));
+  r = Run("compare --out_dir=out");
+  EXPECT_EQ(r.exit_code, 2) << r;
+  EXPECT_TRUE(HasText(r.err, "--config=FILE is required"));
+  r = Run("check --config=" + Quote(SourceDir() + "/configs/comparisons/predict_131_133.yaml"));
+  EXPECT_EQ(r.exit_code, 0) << r;
+  EXPECT_TRUE(HasText(r.out, "a valid model comparison (3 variants)"));
+}
+
 TEST_F(CliTest, CalibrateRecordOverride) {
   // What a calibrate item with `record:` runs: the config's records replaced by that file.
   const std::string config = Config("calibrations/calibrate_131.yaml");

@@ -3,6 +3,7 @@
 #include "data/yaml_config.h"
 #include "workflows/batch_manifest.h"
 #include "workflows/calibration_config.h"
+#include "workflows/model_comparison.h"
 #include "workflows/run_config.h"
 
 namespace bearingcal {
@@ -28,6 +29,11 @@ bool CheckConfigFile(const std::string& path, ConfigCheck* out, std::string* err
     c.kind = ConfigKind::kBatchManifest;
     c.items = static_cast<int>(manifest.items.size());
     for (const BatchItem& item : manifest.items) ++c.item_kinds[item.kind];
+  } else if (top.Has("variants")) {
+    Comparison comparison;
+    if (!LoadComparison(path, &comparison, error)) return false;
+    c.kind = ConfigKind::kComparison;
+    c.items = static_cast<int>(comparison.variants.size());
   } else if (top.Has("model")) {
     CalibrationConfig config;
     if (!LoadCalibrationConfig(path, &config, error)) return false;
