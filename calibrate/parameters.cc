@@ -85,6 +85,8 @@ const std::vector<ParameterInfo>& AllParameters() {
        "damping ratio of transfer-path mode 4"},
       {ParameterId::kPathMode4Mass, "path_mode4_mass_kg", "kg", true,
        "effective modal mass of transfer-path mode 4 at the sensor"},
+      {ParameterId::kPedestalMass, "pedestal_mass", "kg", true,
+       "m_p, the effective mass of the pedestal (outer ring and housing)"},
   };
   return kAll;
 }
@@ -182,6 +184,8 @@ double CurrentValue(ParameterId id, const ModelParameters<double>& p,
       return p.shaft_damping_n_s_per_m;
     case ParameterId::kPedestalStiffness:
       return p.pedestal_stiffness_n_per_m;
+    case ParameterId::kPedestalMass:
+      return p.pedestal_mass_kg;
     case ParameterId::kPedestalDamping:
       return p.pedestal_damping_n_s_per_m;
     case ParameterId::kContactStiffness:
@@ -259,6 +263,9 @@ void ApplyParameters(const std::vector<FreeParameter>& free, const T* values,
         break;
       case ParameterId::kPedestalStiffness:
         out->pedestal_stiffness_n_per_m = v;
+        break;
+      case ParameterId::kPedestalMass:
+        out->pedestal_mass_kg = v;
         break;
       case ParameterId::kPedestalDamping:
         out->pedestal_damping_n_s_per_m = v;

@@ -20,6 +20,7 @@
 //   path_mode<k>_frequency_hz Hz     f_k of transfer-path mode k = 1…4 (sensor output: path)
 //   path_mode<k>_damping_ratio –     ζ_k of that mode
 //   path_mode<k>_mass_kg     kg      m_k, its effective modal mass at the sensor
+//   pedestal_mass            kg      m_p, the pedestal's (outer ring and housing) effective mass
 // When both resonator_frequency_hz and resonator_stiffness (or damping ratio and damping) are
 // free, the configuration is refused: they set the same field.
 //
@@ -70,6 +71,7 @@ enum class ParameterId {
   kPathMode4Frequency,
   kPathMode4DampingRatio,
   kPathMode4Mass,
+  kPedestalMass,
 };
 
 // For a path-mode parameter: its mode (0-based) and quantity (0 frequency, 1 damping ratio,
