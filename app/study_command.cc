@@ -66,6 +66,7 @@ int RunStudy(const StudyArgs& args, std::ostream& out, std::ostream& err) {
                       "bearing from the run config (--config=FILE)");
     }
     VibrationStudyOptions options;
+    options.regenerate = "bearingcal study --name=" + args.name + " --out_dir=DIR";
     options.config = args.config;
     options.plot = args.plot;
     options.friction_coefficient = args.friction;
@@ -119,6 +120,7 @@ int RunStudy(const StudyArgs& args, std::ostream& out, std::ostream& err) {
                     "`apt-get install gnuplot-nox`, or turn plotting off with --nosvg");
   }
   ModelStudyOptions options;
+  options.regenerate = "bearingcal study --name=" + args.name + " --out_dir=DIR";
   if (!args.bearing.empty() && !LoadBearingFile(args.bearing, &options.bearing, &error)) {
     return Fail(err, kExitBadInput, error);
   }

@@ -521,9 +521,9 @@ std::string Summary(const StudyDefinition& def, const ModelStudyOptions& o,
 
   s << "## Files\n\n";
   for (const std::string& f : files) s << "* `" << f << "`\n";
-  s << "\nRegenerate: `bearingcal study --name=" << def.name
-    << " --out_dir=DIR`. Load axis = "
-       "ball load Q per contact; the CSV columns are described in studies/studies.h.\n";
+  s << "\n";
+  if (!o.regenerate.empty()) s << "Regenerate: `" << o.regenerate << "`. ";
+  s << "Load axis = ball load Q per contact; the CSV columns are described in studies/studies.h.\n";
   return s.str();
 }
 

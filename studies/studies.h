@@ -93,6 +93,8 @@ struct ModelStudyOptions {
   int points = 20;  // evenly spaced, both ends included (100, 200, …, 2000 N; 0.5, 1.0, …, 10 m/s)
   FilmFormula formula = FilmFormula::kMinimum;  // which film the film stiffness uses
   bool plot = true;                             // write <name>.svg (needs gnuplot)
+  // How to make the files again, at the foot of the page (the CLI gives its command); empty: none.
+  std::string regenerate;
 
   // False, with a message naming the option, for an invalid bearing or lubricant, no lubricant,
   // non-positive or non-finite loads/speeds, min ≥ max, or points < 2 or > 10000.

@@ -781,8 +781,9 @@ std::string Summary(const StudyDefinition& def, const VibrationStudyOptions& o, 
   for (const Verdict& x : v) s << "| " << x.claim << " | " << x.ours << " | **" << x.verdict << "** |\n";
   s << "\n## Files\n\n";
   for (const std::string& f : files) s << "* `" << f << "`\n";
-  s << "\nRegenerate: `bearingcal study --name=" << def.name
-    << " --out_dir=DIR`; the CSV columns are described in studies/vibration_studies.h.\n";
+  s << "\n";
+  if (!o.regenerate.empty()) s << "Regenerate: `" << o.regenerate << "`. ";
+  s << "The CSV columns are described in studies/vibration_studies.h.\n";
   return s.str();
 }
 

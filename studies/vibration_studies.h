@@ -109,6 +109,8 @@ inline constexpr double kDefaultStudyFrictionCoefficient = 0.05;
 
 struct VibrationStudyOptions {
   std::string config;               // base run config; empty: DefaultVibrationStudyConfig()
+  // How to make the files again, at the foot of the page (the CLI gives its command); empty: none.
+  std::string regenerate;
   std::vector<double> speeds_rpm;   // shaft speeds; empty: the study's default (file comment)
   std::vector<double> loads_n;      // bearing loads; empty: the study's default
   // μ of the "with friction" runs of friction_vs_speed and friction_vs_load (the others use 0),
