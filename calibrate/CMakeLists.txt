@@ -5,6 +5,7 @@ add_library(bearingcal_calibrate
   features.cc
   calibration.cc
   uncertainty.cc
+  gap_attribution.cc
 )
 add_library(bearingcal::calibrate ALIAS bearingcal_calibrate)
 target_include_directories(bearingcal_calibrate PUBLIC

@@ -488,6 +488,33 @@ RecordFit EvaluateFit(const CalibrationRecord& record, const std::vector<FreePar
   return fit;
 }
 
+bool AttributeRecordGap(const CalibrationRecord& record, const std::vector<FreeParameter>& free,
+                        const FeatureOptions& features, const std::vector<double>& fitted,
+                        const UncertaintyReport& uncertainty, AttributionOptions options,
+                        GapAttribution* out, std::string* error) {
+  const int n = static_cast<int>(free.size()), K = features.harmonics;
+  const RecordEvaluator e(record, free, features);
+  const std::vector<double>& measured = record.features.line_db;
+  const GapFunction gap = [&](const std::vector<double>& values, double* g) {
+    std::vector<double> f;
+    std::string why;
+    if (!e.Features(values.data(), &f, &why) || static_cast<int>(f.size()) < K) return false;
+    *g = Rms(measured, std::vector<double>(f.begin(), f.begin() + K));
+    return std::isfinite(*g);
+  };
+  std::vector<double> nominal(n);
+  for (int i = 0; i < n; ++i) {
+    nominal[i] = CurrentValue(free[i].id, record.base, record.contact_stiffness_base);
+  }
+  const double scale = uncertainty.sigma2_scale > 0 ? uncertainty.sigma2_scale : 1.0;
+  options.covariance_inflation = std::max(1.0, uncertainty.reduced_chi2 / scale);
+  if (!std::isfinite(options.covariance_inflation)) options.covariance_inflation = 1.0;
+  const std::vector<double> none;
+  return AttributeGap(gap, free, nominal, fitted,
+                      uncertainty.covariance_ok ? uncertainty.z_covariance : none, options, out,
+                      error);
+}
+
 namespace {
 // Owns its evaluator (MakeRecordCost's callers keep the record alive).
 class OwningRecordCost final : public ceres::CostFunction {
@@ -842,6 +869,26 @@ ProfileLikelihood Profile(const Problem& problem, const std::vector<FreeParamete
   return pl;
 }
 
+// Stage 8b. Each record's gap change by mechanism, with its spread over draws from the covariance.
+void AttributeGaps(const std::vector<CalibrationRecord>& records,
+                   const std::vector<FreeParameter>& free, const FeatureOptions& features,
+                   const SolveOptions& options, const std::vector<double>& fitted,
+                   CalibrationResult* out) {
+  AttributionOptions ao;
+  ao.draws = options.attribution_draws;
+  ao.seed = options.seed;
+  ao.threads = options.num_threads;
+  for (size_t r = 0; r < records.size(); ++r) {
+    std::string why;
+    if (!AttributeRecordGap(records[r], free, features, fitted, out->uncertainty, ao,
+                            &out->records[r].gap_attribution, &why)) {
+      out->records[r].gap_attribution = GapAttribution();
+      out->uncertainty.warnings.push_back("record " + records[r].name +
+                                          ": no attribution of the gap by mechanism: " + why);
+    }
+  }
+}
+
 // Stage 9. What the solver had to step around (failed evaluations) and what the data lost
 // (segments left out), as warnings.
 void CollectWarnings(const Problem& problem, const std::vector<CalibrationRecord>& records,
@@ -909,6 +956,7 @@ bool Calibrate(const std::vector<CalibrationRecord>& records,
   for (const CalibrationRecord& record : records) {
     out.records.push_back(EvaluateFit(record, free, features, fitted));
   }
+  AttributeGaps(records, free, features, options, fitted, &out);
   CollectWarnings(problem, records, &out);
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   *result = std::move(out);

@@ -51,6 +51,7 @@
 #include <vector>
 
 #include "calibrate/features.h"
+#include "calibrate/gap_attribution.h"
 #include "calibrate/parameters.h"
 #include "calibrate/uncertainty.h"
 #include "ceres/cost_function.h"
@@ -99,6 +100,9 @@ struct SolveOptions {
   // the optimum, bootstrap_iterations LM iterations each, seeded (seed, b), in parallel. 0: none.
   int bootstrap = 0;
   int bootstrap_iterations = 10;
+  // Draws from the covariance for the uncertainty of each record's gap attribution
+  // (calibrate/gap_attribution.h); 0: the shares without their spread.
+  int attribution_draws = 16;
   // kMeasured: residuals whitened by the measured noise, covariance (JᵀJ)⁻¹; kEstimated: scaled
   // by σ̂² = 2·cost/(m − n) (calibrate/uncertainty.h). Applies to the reported errors.
   NoiseScaling noise_scaling = NoiseScaling::kMeasured;
@@ -158,6 +162,9 @@ struct RecordFit {
   // value (the others nominal); interaction_db[k] is what the one-at-a-time moves do not add up to.
   std::vector<std::vector<double>> attribution_db;
   std::vector<double> interaction_db;
+  // The RMS gap's change nominal → calibrated by mechanism, order-averaged, with its spread over
+  // draws from the fit's covariance (AttributeRecordGap); method empty if it was not computed.
+  GapAttribution gap_attribution;
   // SES of the band: measured (mean over segments) and simulated (one segment) at the nominal
   // and the calibrated values, on the measured segments' frequency grid; fault fundamentals.
   std::vector<double> ses_frequency_hz, ses_measured, ses_nominal, ses_calibrated;
@@ -210,6 +217,16 @@ bool EvaluateRecord(const CalibrationRecord& record, const std::vector<FreeParam
 // fitted (a validation record) gets its prediction so.
 RecordFit EvaluateFit(const CalibrationRecord& record, const std::vector<FreeParameter>& free,
                       const FeatureOptions& features, const std::vector<double>& fitted);
+
+// The shares of the record's gap change (EvaluateFit's nominal → `fitted`) by mechanism
+// (calibrate/gap_attribution.h). The draws use `uncertainty`'s covariance widened to
+// max(1, reduced χ²) times the measured noise (none without a covariance); `options` gives their
+// number, seed and threads. False with a message if the model fails at the nominal, the fitted
+// or an intermediate point.
+bool AttributeRecordGap(const CalibrationRecord& record, const std::vector<FreeParameter>& free,
+                        const FeatureOptions& features, const std::vector<double>& fitted,
+                        const UncertaintyReport& uncertainty, AttributionOptions options,
+                        GapAttribution* out, std::string* error);
 
 // The autodiff cost function of one record on one parameter block (the solver variables z of
 // `free`), as Calibrate builds it; for ceres::GradientChecker and benchmarks. The arguments must

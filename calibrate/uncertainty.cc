@@ -156,8 +156,10 @@ bool AnalyzeUncertainty(const std::vector<FreeParameter>& free, const std::vecto
   }
   if (r.covariance_ok) {
     r.correlation.assign(n, std::vector<double>(n, 0.0));
+    r.z_covariance.assign(n * n, 0.0);
     for (int i = 0; i < n; ++i) {
       for (int j = 0; j < n; ++j) {
+        r.z_covariance[i * n + j] = C(i, j);
         const double d = std::sqrt(C(i, i) * C(j, j));
         r.correlation[i][j] = d > 0 ? C(i, j) / d : (i == j ? 1.0 : 0.0);
         if (j > i && std::abs(r.correlation[i][j]) > o.strong_correlation) {

@@ -71,6 +71,9 @@ struct UncertaintyReport {
   std::string covariance_message;
   std::vector<ParameterUncertainty> parameters;
   std::vector<std::vector<double>> correlation;
+  // The covariance of the solver variables z (n × n row-major, σ²-scaled as the errors are);
+  // empty without a covariance.
+  std::vector<double> z_covariance;
   std::vector<std::pair<int, int>> strongly_correlated;  // i < j
   std::vector<double> singular_values;                   // descending
   std::vector<Direction> directions;                     // one per singular value, descending

@@ -12,6 +12,30 @@ namespace bearingcal {
 
 using nlohmann::json;
 
+namespace {
+// A number, or null where it is not finite (no draws, a failed evaluation).
+json Number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+}  // namespace
+
+json GapAttributionJson(const GapAttribution& a) {
+  if (a.method.empty()) return nullptr;
+  json shares = json::array();
+  for (const MechanismShare& m : a.shares) {
+    shares.push_back({{"mechanism", m.mechanism}, {"parameters", m.parameters},
+                      {"share_db", Number(m.share_db)}, {"share_sd_db", Number(m.share_sd_db)}});
+  }
+  return {{"method", a.method},
+          {"value", "RMS gap over the line levels, dB"},
+          {"nominal_gap_db", Number(a.nominal_gap_db)},
+          {"calibrated_gap_db", Number(a.calibrated_gap_db)},
+          {"calibrated_gap_sd_db", Number(a.calibrated_gap_sd_db)},
+          {"shares", shares},
+          {"draws", a.draws},
+          {"draws_failed", a.draws_failed},
+          {"uncertainty", "standard deviation over draws from the fit's covariance, widened by the "
+                          "reduced chi2 when above 1"}};
+}
+
 json CalibrationReportJson(const CalibrationConfig& config,
                            const std::vector<CalibrationRecord>& records,
                            const CalibrationResult& r) {
@@ -119,6 +143,7 @@ json CalibrationReportJson(const CalibrationConfig& config,
                          {"fault_hz_model", f.fault_hz_model}}},
                 {"attribution", attribution},
                 {"interaction_db", f.interaction_db},
+                {"gap_attribution", GapAttributionJson(f.gap_attribution)},
                 {"gap_rms_nominal_db", f.gap_rms_nominal_db},
                 {"gap_rms_calibrated_db", f.gap_rms_calibrated_db},
                 {"shape_measured_db", f.shape_measured_db},
@@ -303,7 +328,8 @@ json CalibrationJobJson(const CalibrationJob& job) {
       }
       v.push_back({{"name", f.name}, {"band_hz", {r.features.band.lo_hz, r.features.band.hi_hz}},
                    {"gap_rms_nominal_db", f.gap_rms_nominal_db},
-                   {"gap_rms_predicted_db", f.gap_rms_calibrated_db}});
+                   {"gap_rms_predicted_db", f.gap_rms_calibrated_db},
+                   {"gap_attribution", GapAttributionJson(f.gap_attribution)}});
     }
     report["validation"] = {{"records", v}, {"amplitude_gap", gaps},
                             {"gap_rms_db", {{"nominal", job.validation_gap_rms_nominal_db},

@@ -14,6 +14,10 @@
 
 namespace bearingcal {
 
+// A record's gap attribution by mechanism (records[].gap_attribution; null if not computed):
+// method, nominal and calibrated gap, each mechanism's share and its spread, the draws.
+nlohmann::json GapAttributionJson(const GapAttribution& attribution);
+
 // report.json of a calibration: parameters, fit, amplitude_gap, gap_rms_db, starts, records.
 nlohmann::json CalibrationReportJson(const CalibrationConfig& config,
                                      const std::vector<CalibrationRecord>& records,

@@ -191,6 +191,65 @@ std::vector<Section> BuildSections(const json& r) {
     out.push_back(s);
   }
   {
+    Section s{"The gap explained", {}};
+    s.Text("The RMS gap of each record's line levels, nominal model → calibrated, and each "
+           "mechanism's share of the change (dB; negative closes the gap), order-averaged over "
+           "the orders of switching the mechanisms on (Shapley: the shares add up to the change); "
+           "± one standard deviation over draws from the fit's covariance, widened by the reduced "
+           "χ² when above 1. Predicted records were not fitted.");
+    std::vector<std::string> mechanisms;
+    std::vector<std::pair<std::string, json>> rows;
+    const auto attribution_of = [&](const json& rec) {
+      const auto it = rec.find("gap_attribution");
+      return it != rec.end() && it->is_object() ? *it : empty;
+    };
+    for (const auto& rec : r.value("records", json::array())) {
+      rows.push_back({"fitted", rec});
+    }
+    const auto validation = r.find("validation");
+    const json& v = validation != r.end() && validation->is_object() ? *validation : empty;
+    for (const auto& rec : v.value("records", json::array())) {
+      rows.push_back({"predicted", rec});
+    }
+    for (const auto& [role, rec] : rows) {
+      for (const auto& m : attribution_of(rec).value("shares", json::array())) {
+        const std::string name = m.value("mechanism", std::string());
+        if (std::find(mechanisms.begin(), mechanisms.end(), name) == mechanisms.end()) {
+          mechanisms.push_back(name);
+        }
+      }
+    }
+    Table t{{"record", "role", "nominal gap dB"}, {}};
+    for (const auto& m : mechanisms) t.header.push_back(m + " dB");
+    t.header.push_back("calibrated gap dB");
+    const auto pm = [](const json& v, const json& sd) {
+      return N(v, 3) + (sd.is_number() ? " ± " + N(sd, 2) : "");
+    };
+    for (const auto& [role, rec] : rows) {
+      const json a = attribution_of(rec);
+      if (a.empty()) continue;
+      std::vector<std::string> row = {rec.value("name", std::string()), role,
+                                      N(a.value("nominal_gap_db", json()), 3)};
+      for (const auto& m : mechanisms) {
+        std::string cell = "–";
+        for (const auto& sh : a.value("shares", json::array())) {
+          if (sh.value("mechanism", std::string()) == m) {
+            cell = pm(sh.value("share_db", json()), sh.value("share_sd_db", json()));
+          }
+        }
+        row.push_back(cell);
+      }
+      row.push_back(pm(a.value("calibrated_gap_db", json()), a.value("calibrated_gap_sd_db", json())));
+      t.rows.push_back(row);
+    }
+    if (t.rows.empty()) {
+      s.Text("No attribution by mechanism was computed.");
+    } else {
+      s.Add(t);
+    }
+    out.push_back(s);
+  }
+  {
     Section s{"Attribution", {}};
     s.Text("Change of each line level (dB) when one parameter alone moves from its nominal to its "
            "calibrated value, the others nominal; the interaction is what these do not add up to.");
@@ -351,7 +410,7 @@ std::vector<Section> BuildSections(const json& r) {
 
 const std::vector<std::string>& CalibrationReportSections() {
   static const std::vector<std::string> kSections = {
-      "Summary", "Parameters", "Envelope spectra", "Amplitude gap", "Attribution", "Correlations",
+      "Summary", "Parameters", "Envelope spectra", "Amplitude gap", "The gap explained", "Attribution", "Correlations",
       "Identifiability", "Bootstrap", "Multi-start", "Convergence"};
   return kSections;
 }

@@ -62,7 +62,22 @@ std::string CalibrationResultText(const CalibrationResult& r) {
       }
       out << " interaction " << Fmt(f.interaction_db[0], 3) << " dB\n";
     }
+    out << GapExplainedText(f.gap_attribution);
   }
+  return out.str();
+}
+
+std::string GapExplainedText(const GapAttribution& a) {
+  if (a.method.empty()) return "";
+  std::ostringstream out;
+  out << "    gap explained: nominal " << Fmt(a.nominal_gap_db, 3) << " dB";
+  for (const MechanismShare& m : a.shares) {
+    out << "; " << m.mechanism << " " << Fmt(m.share_db, 3);
+    if (std::isfinite(m.share_sd_db)) out << " ± " << Fmt(m.share_sd_db, 2);
+  }
+  out << " -> " << Fmt(a.calibrated_gap_db, 3);
+  if (std::isfinite(a.calibrated_gap_sd_db)) out << " ± " << Fmt(a.calibrated_gap_sd_db, 2);
+  out << " dB\n";
   return out.str();
 }
 
@@ -80,7 +95,8 @@ std::string ValidationText(const CalibrationJob& job) {
   out << "validation (not fitted; predicted with the fitted parameters):\n";
   for (const RecordFit& f : job.validation_fits) {
     out << "  " << f.name << ": gap RMS " << Fmt(f.gap_rms_nominal_db, 3) << " dB nominal, "
-        << Fmt(f.gap_rms_calibrated_db, 3) << " dB predicted\n";
+        << Fmt(f.gap_rms_calibrated_db, 3) << " dB predicted\n"
+        << GapExplainedText(f.gap_attribution);
   }
   return out.str();
 }

@@ -16,6 +16,10 @@ namespace bearingcal {
 // not determined, strong correlations, and the measured/nominal/calibrated line levels.
 std::string CalibrationResultText(const CalibrationResult& result);
 
+// One line: the record's gap, nominal → each mechanism's share ± its spread → calibrated; empty
+// without an attribution.
+std::string GapExplainedText(const GapAttribution& attribution);
+
 // One line per slip-jitter point: "slip jitter J rad: cost C, gap RMS G dB".
 std::string JitterPointText(const SlipJitterPoint& point);
 

@@ -422,6 +422,22 @@ TEST_F(TwinFixture, FitRecoversTheTruthFromThirtyPercentOff) {
     EXPECT_NEAR(sum, fit.calibrated_db[k] - fit.nominal_db[k], 1e-9) << k;
   }
   EXPECT_GT(std::abs(fit.attribution_db[0][0]), std::abs(fit.attribution_db[1][0]));
+  // The gap by mechanism: its end points are EvaluateFit's RMS gaps (computed apart from it),
+  // the shares add up to their difference, and the resonator's frequency (stiffness) closes more
+  // of it than its damping; the spread over the covariance draws is there and below the gap.
+  const GapAttribution& a = fit.gap_attribution;
+  EXPECT_EQ(a.method, "order-averaged (Shapley) over the mechanisms");
+  EXPECT_NEAR(a.nominal_gap_db, fit.gap_rms_nominal_db, 1e-9);
+  EXPECT_NEAR(a.calibrated_gap_db, fit.gap_rms_calibrated_db, 1e-9);
+  ASSERT_EQ(a.shares.size(), 2u);
+  EXPECT_EQ(a.shares[0].mechanism, "stiffness");
+  EXPECT_EQ(a.shares[1].mechanism, "damping");
+  EXPECT_NEAR(a.shares[0].share_db + a.shares[1].share_db,
+              a.calibrated_gap_db - a.nominal_gap_db, 1e-9);
+  EXPECT_LT(a.shares[0].share_db, a.shares[1].share_db);
+  EXPECT_EQ(a.draws + a.draws_failed, so.attribution_draws);
+  EXPECT_GT(a.calibrated_gap_sd_db, 0.0);
+  EXPECT_LT(a.calibrated_gap_sd_db, a.nominal_gap_db);
   ASSERT_EQ(result.records.size(), 1u);
   // The fitted lines sit within their σ (0.25–0.7 dB; χ² ≈ 1.7 for 13 residuals): measured gap
   // 0.03 dB.

@@ -782,7 +782,7 @@ TEST_F(CliTest, TwinWritesTheReportWithTheIssuesFields) {
   ASSERT_EQ(again.exit_code, 0) << again;
   const std::string md = ReadFile(work_ / "again" / "report.md");
   for (const char* section : {"## Summary", "## Parameters", "## Envelope spectra",
-                              "## Amplitude gap", "## Attribution",
+                              "## Amplitude gap", "## The gap explained", "## Attribution",
                               "## Correlations", "## Identifiability", "## Bootstrap",
                               "## Multi-start",
                               "## Convergence"}) {

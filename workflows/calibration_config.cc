@@ -109,6 +109,12 @@ void ReadSolveOptions(YamlMap& cal, CalibrationConfig* config, ConfigErrors& err
   cal.GetInRange("max_record_s", &config->max_record_s, 1.0, 3600.0, false, "s", &errors, false);
   cal.Get("line_search_iterations", &s.line_search_iterations, &errors, false);
   cal.Get("bootstrap", &s.bootstrap, &errors, false);
+  cal.Get("attribution_draws", &s.attribution_draws, &errors, false);
+  if (s.attribution_draws < 0 || s.attribution_draws > 1000) {
+    errors.Add(cal.Where("attribution_draws") +
+               ": calibration.attribution_draws must lie in [0, 1000] (0: no uncertainty of "
+               "the gap's attribution)");
+  }
   std::string scaling = "measured";
   cal.GetChoice("noise_scaling", {"measured", "estimated"}, &scaling, &errors, false);
   s.noise_scaling = scaling == "estimated" ? NoiseScaling::kEstimated : NoiseScaling::kMeasured;

@@ -63,6 +63,30 @@ bool PrepareCalibrationJob(const CalibrationConfig& config, const RecordOverride
   return CheckRecordsAdequate(job, failure);
 }
 
+namespace {
+// The gap attribution by mechanism of `records` (fits[i] is records[i]'s) at the job's fit, with
+// its spread from the fit's covariance; a record where it fails gets none and a warning.
+void AttributeGaps(CalibrationJob& job, const std::vector<CalibrationRecord>& records,
+                   std::vector<RecordFit>* fits) {
+  std::vector<double> fitted;
+  for (const ParameterEstimate& e : job.result.parameters) fitted.push_back(e.value);
+  AttributionOptions ao;
+  ao.draws = job.config.solve.attribution_draws;
+  ao.seed = job.config.solve.seed;
+  ao.threads = job.config.solve.num_threads;
+  for (size_t i = 0; i < records.size() && i < fits->size(); ++i) {
+    std::string why;
+    RecordFit& f = (*fits)[i];
+    if (!AttributeRecordGap(records[i], job.free, job.config.features, fitted,
+                            job.result.uncertainty, ao, &f.gap_attribution, &why)) {
+      f.gap_attribution = GapAttribution();
+      job.result.uncertainty.warnings.push_back(
+          "record " + records[i].name + ": no attribution of the gap by mechanism: " + why);
+    }
+  }
+}
+}  // namespace
+
 bool RunCalibrationJob(CalibrationJob* job, const JitterProgress& progress, JobFailure* failure) {
   const CalibrationConfig& c = job->config;
   std::string error;
@@ -89,7 +113,9 @@ bool RunCalibrationJob(CalibrationJob* job, const JitterProgress& progress, JobF
           r.setup.cage_speed_sd = sd;
         }
         CalibrationResult r;
-        if (!Calibrate(at, job->free, c.features, c.solve, &r, &error)) {
+        SolveOptions solve = c.solve;
+        solve.attribution_draws = 0;  // the spread is drawn once, for the best point (below)
+        if (!Calibrate(at, job->free, c.features, solve, &r, &error)) {
           return Failed(JobFailure::Kind::kModelFailure, error, failure);
         }
         double gap = 0;
@@ -111,6 +137,7 @@ bool RunCalibrationJob(CalibrationJob* job, const JitterProgress& progress, JobF
         r.setup.cage_speed_sd = best.cage_speed_sd;
       }
     }
+    if (c.solve.attribution_draws > 0) AttributeGaps(*job, job->records, &job->result.records);
   }
   // The validation records, predicted with the fitted parameters.
   job->validation_fits.clear();
@@ -120,7 +147,7 @@ bool RunCalibrationJob(CalibrationJob* job, const JitterProgress& progress, JobF
     double sn = 0, sc = 0;
     int count = 0;
     for (const CalibrationRecord& r : job->validation) {
-      const RecordFit f = EvaluateFit(r, job->free, c.features, fitted);
+      RecordFit f = EvaluateFit(r, job->free, c.features, fitted);
       for (size_t k = 0; k < f.measured_db.size(); ++k) {
         const double nom = k < f.nominal_db.size() ? f.nominal_db[k] : NAN;
         const double cal = k < f.calibrated_db.size() ? f.calibrated_db[k] : NAN;
@@ -128,8 +155,9 @@ bool RunCalibrationJob(CalibrationJob* job, const JitterProgress& progress, JobF
         sc += (f.measured_db[k] - cal) * (f.measured_db[k] - cal);
         ++count;
       }
-      job->validation_fits.push_back(f);
+      job->validation_fits.push_back(std::move(f));
     }
+    AttributeGaps(*job, job->validation, &job->validation_fits);
     job->validation_gap_rms_nominal_db = std::sqrt(sn / count);
     job->validation_gap_rms_predicted_db = std::sqrt(sc / count);
   }
