@@ -140,10 +140,13 @@ bool AttributeGap(const GapFunction& gap, const std::vector<FreeParameter>& free
   for (int g = 0; g < G; ++g) a.shares[g].share_db = shares[g];
 
   if (options.draws > 0 && !z_covariance.empty()) {
-    // z = ẑ + L ξ with L L' = inflation · C (from the eigen-decomposition: C may be singular).
+    // z = ẑ + L ξ with L L' = C (from the eigen-decomposition: C may be singular). The draws use
+    // C itself, not k·C: near the optimum the spread is linear in the covariance's scale, and
+    // draws √k times wider (k in the hundreds on the CWRU fits) leave the region where the
+    // linearisation that k·C stands for holds. The standard deviations are scaled by √k below.
     const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>
         C(z_covariance.data(), n, n);
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(C * options.covariance_inflation);
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(C);
     const Eigen::MatrixXd L =
         eig.eigenvectors() * eig.eigenvalues().cwiseMax(0.0).cwiseSqrt().asDiagonal();
     std::mt19937_64 rng(options.seed);
@@ -181,9 +184,11 @@ bool AttributeGap(const GapFunction& gap, const std::vector<FreeParameter>& free
       }
     }
     if (a.draws >= 2) {
+      const double scale = std::sqrt(std::max(0.0, options.covariance_inflation));
+      a.sd_scale = scale;
       const auto sd = [&](int g) {
         const double mean = sum[g] / a.draws;
-        return std::sqrt(std::max(0.0, (sum2[g] - a.draws * mean * mean) / (a.draws - 1)));
+        return scale * std::sqrt(std::max(0.0, (sum2[g] - a.draws * mean * mean) / (a.draws - 1)));
       };
       for (int g = 0; g < G; ++g) a.shares[g].share_sd_db = sd(g);
       a.calibrated_gap_sd_db = sd(G);

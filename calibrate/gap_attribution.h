@@ -20,11 +20,13 @@
 // ordered instead (switched on in the order of the parameters; G + 1 evaluations) and say so.
 //
 // Uncertainty. The fitted solver variables are drawn D times from N(ẑ, C), C the fit's covariance
-// of z (calibrate/uncertainty.h) times `covariance_inflation` (the calibration gives max(1,
-// reduced χ²): a misfit far above the noise widens the draws as std_error_scaled does), each draw
-// clamped to the bounds; the shares and the calibrated gap are recomputed for each draw, and their
-// standard deviation over the draws is reported. The nominal model has no uncertainty here; the
-// measured levels' own noise is in the fit's σ, not in these figures.
+// of z (calibrate/uncertainty.h), each draw clamped to the bounds; the shares and the calibrated
+// gap are recomputed for each draw, and their standard deviation over the draws, times
+// √covariance_inflation, is reported. The calibration gives inflation k = max(1, reduced χ²): a
+// misfit far above the noise widens the spread as std_error_scaled widens the errors. The draws
+// are taken at C, not k·C, because near the optimum the spread is linear in the scale and draws
+// √k wider leave the region where that holds (a Monte-Carlo delta method). The nominal model has
+// no uncertainty here; the measured levels' own noise is in the fit's σ, not in these figures.
 #ifndef BEARINGCAL_CALIBRATE_GAP_ATTRIBUTION_H_
 #define BEARINGCAL_CALIBRATE_GAP_ATTRIBUTION_H_
 
@@ -59,12 +61,13 @@ struct GapAttribution {
   std::vector<MechanismShare> shares;  // in the order mechanisms first appear among the parameters
   int draws = 0;                       // draws that succeeded (0: no uncertainty)
   int draws_failed = 0;                // draws whose model evaluation failed (left out)
+  double sd_scale = 1.0;               // √covariance_inflation, applied to the draws' spreads
 };
 
 struct AttributionOptions {
   int draws = 16;  // 0: shares only
   unsigned seed = 1;
-  double covariance_inflation = 1.0;
+  double covariance_inflation = 1.0;  // k: the spreads are √k times those of the draws at C
   int threads = 1;
 };
 

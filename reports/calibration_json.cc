@@ -32,8 +32,9 @@ json GapAttributionJson(const GapAttribution& a) {
           {"shares", shares},
           {"draws", a.draws},
           {"draws_failed", a.draws_failed},
-          {"uncertainty", "standard deviation over draws from the fit's covariance, widened by the "
-                          "reduced chi2 when above 1"}};
+          {"sd_scale", a.sd_scale},
+          {"uncertainty", "standard deviation over draws from the fit's covariance, times sd_scale "
+                          "= sqrt(max(1, reduced chi2))"}};
 }
 
 json CalibrationReportJson(const CalibrationConfig& config,

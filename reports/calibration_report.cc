@@ -195,8 +195,8 @@ std::vector<Section> BuildSections(const json& r) {
     s.Text("The RMS gap of each record's line levels, nominal model → calibrated, and each "
            "mechanism's share of the change (dB; negative closes the gap), order-averaged over "
            "the orders of switching the mechanisms on (Shapley: the shares add up to the change); "
-           "± one standard deviation over draws from the fit's covariance, widened by the reduced "
-           "χ² when above 1. Predicted records were not fitted.");
+           "± one standard deviation over draws from the fit's covariance, times √(reduced χ²) "
+           "when that is above 1. Predicted records were not fitted.");
     std::vector<std::string> mechanisms;
     std::vector<std::pair<std::string, json>> rows;
     const auto attribution_of = [&](const json& rec) {

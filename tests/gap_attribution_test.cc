@@ -122,7 +122,8 @@ TEST(GapAttributionTest, ManyMechanismsAreOrdered) {
 
 TEST(GapAttributionTest, SpreadOfALinearGapIsTheDeltaMethodsOne) {
   // g = 3 + a·z with z = ln(value) (both parameters log-scaled): the shares are a_i Δz_i exactly,
-  // and under z ~ N(ẑ, k·C) each share's sd is |a_i| √(k C_ii), the calibrated gap's √(k aᵀCa).
+  // and the spreads scaled by √k are each share's |a_i| √(k C_ii) and the calibrated gap's
+  // √(k aᵀCa).
   const std::vector<FreeParameter> free = {Param("path_mode1_frequency_hz", 1e-3, 1e3),
                                            Param("path_mode1_mass_kg", 1e-3, 1e3)};
   const double a0 = 2.0, a1 = -1.5;
