@@ -47,6 +47,13 @@ std::string MechanismOf(ParameterId id) {
   }
 }
 
+const std::vector<std::string>& MechanismNames() {
+  static const std::vector<std::string> kNames = {
+      "stiffness", "damping",         "effective mass", "contact",
+      "friction",  "defect geometry", "load",           "sensor gain (not physics)"};
+  return kNames;
+}
+
 namespace {
 
 // The mechanisms of `free` in order of first appearance, and each parameter's mechanism index.
@@ -55,7 +62,7 @@ std::vector<MechanismShare> Mechanisms(const std::vector<FreeParameter>& free,
   std::vector<MechanismShare> shares;
   group_of->assign(free.size(), 0);
   for (size_t i = 0; i < free.size(); ++i) {
-    const std::string m = MechanismOf(free[i].id);
+    const std::string m = free[i].mechanism.empty() ? MechanismOf(free[i].id) : free[i].mechanism;
     size_t g = 0;
     while (g < shares.size() && shares[g].mechanism != m) ++g;
     if (g == shares.size()) shares.push_back(MechanismShare{m, {}, 0.0});

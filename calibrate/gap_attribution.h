@@ -3,7 +3,7 @@
 // how sure that share is.
 //
 // Mechanisms. Each free parameter belongs to one mechanism, named in the words of the question the
-// paper leaves open (MechanismOf): the path's stiffness (mode and resonator frequencies, shaft and
+// paper leaves open (MechanismOf, unless FreeParameter::mechanism names another): the path's stiffness (mode and resonator frequencies, shaft and
 // pedestal stiffness), damping (damping ratios and coefficients, the contact loss factor), the
 // effective mass (modal masses at the sensor, pedestal and resonator mass), the Hertz contact
 // (stiffness, clearance), friction, the defect's geometry, the load, and the sensor gain (not
@@ -43,8 +43,10 @@ namespace bearingcal {
 inline constexpr int kMaxShapleyMechanisms = 6;
 
 // "stiffness", "damping", "effective mass", "contact", "friction", "defect geometry", "load",
-// "sensor gain (not physics)".
+// "sensor gain (not physics)": the default mechanism of a parameter.
 std::string MechanismOf(ParameterId id);
+// Every mechanism name, in the order above: what FreeParameter::mechanism may say.
+const std::vector<std::string>& MechanismNames();
 
 struct MechanismShare {
   std::string mechanism;

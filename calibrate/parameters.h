@@ -105,6 +105,9 @@ struct FreeParameter {
   // adds (z − ToSolver(prior_center))/prior_z_sd to its residuals: a MAP estimate.
   bool has_prior = false;
   double prior_center = 0, prior_z_sd = 0;
+  // The mechanism the gap attribution counts it under (calibrate/gap_attribution.h: one of
+  // MechanismNames()); empty: MechanismOf(id).
+  std::string mechanism;
 
   double PriorZ() const { return ToSolver(prior_center); }
 

@@ -624,6 +624,40 @@ TEST(CalibrationConfigTest, BadConfigsAreRefusedBeforeAnySimulation) {
   EXPECT_NE(error.find("a.yaml:"), std::string::npos) << error;  // file and line
 }
 
+TEST(CalibrationConfigTest, MechanismNamesAreCheckedAndCarriedToTheFreeParameters) {
+  const std::string dir = ::testing::TempDir();
+  const auto write = [&](const std::string& text) {
+    const std::string path = dir + "/mechanism.yaml";
+    FILE* f = std::fopen(path.c_str(), "w");
+    std::fputs(("model: " + Config("runs/cwru_131_outer_007_path.yaml") + "\nrecords:\n  - path: " +
+                Config("runs/cwru_131_outer_007.yaml") + "\ncalibration:\n  parameters:\n" + text)
+                   .c_str(),
+               f);
+    std::fclose(f);
+    return path;
+  };
+  CalibrationConfig c;
+  std::string error;
+  // A misspelt mechanism: refused, with the file, the key and the names it may take.
+  EXPECT_FALSE(LoadCalibrationConfig(
+      write("    - {name: pedestal_mass, initial: 6, lower: 1, upper: 20, mechanism: mas}\n"), &c,
+      &error));
+  EXPECT_NE(error.find("mechanism.yaml:"), std::string::npos) << error;
+  EXPECT_NE(error.find("mechanism"), std::string::npos) << error;
+  EXPECT_NE(error.find("effective mass"), std::string::npos) << error;
+  // A named one regroups the parameter: the pedestal's mass counted with the load.
+  ASSERT_TRUE(LoadCalibrationConfig(
+      write("    - {name: pedestal_mass, initial: 6, lower: 1, upper: 20, mechanism: load}\n"
+            "    - {name: path_mode1_mass_kg, initial: 5, lower: 0.1, upper: 50}\n"),
+      &c, &error))
+      << error;
+  std::vector<FreeParameter> free;
+  ASSERT_TRUE(MakeFreeParameters(c, 3000, &free, &error)) << error;
+  ASSERT_EQ(free.size(), 2u);
+  EXPECT_EQ(free[0].mechanism, "load");
+  EXPECT_EQ(free[1].mechanism, "");  // its default, MechanismOf: effective mass
+}
+
 TEST(CalibrationConfigTest, PathModeParametersNeedTheirModes) {
   const std::string dir = ::testing::TempDir();
   const auto load = [&](const std::string& model, const std::string& calibration) {

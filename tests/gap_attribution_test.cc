@@ -3,6 +3,7 @@
 // draws of a gap that is linear in the solver variables (whose standard deviation is √(aᵀCa)).
 #include "calibrate/gap_attribution.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -182,7 +183,33 @@ TEST(GapAttributionTest, FailuresAreReportedOrCounted) {
   EXPECT_FALSE(AttributeGap(fails_above, free, {100, 1}, {200}, {}, o, &out, &error));
 }
 
+TEST(GapAttributionTest, AParameterMayNameItsMechanism) {
+  // The second frequency counted as an effective mass: it joins the mass's group, and the three
+  // parameters form two mechanisms whose shares are the sums of their parameters' effects.
+  std::vector<FreeParameter> free = {Param("path_mode1_frequency_hz", 0.5, 4),
+                                     Param("path_mode1_mass_kg", 0.5, 4),
+                                     Param("path_mode2_frequency_hz", 0.5, 4)};
+  free[2].mechanism = "effective mass";
+  const GapFunction gap = [](const std::vector<double>& v, double* g) {
+    *g = 10 - 1 * On(v[0]) - 2 * On(v[1]) - 3 * On(v[2]);
+    return true;
+  };
+  GapAttribution out;
+  std::string error;
+  ASSERT_TRUE(AttributeGap(gap, free, {1, 1, 1}, {2, 2, 2}, {}, AttributionOptions(), &out, &error));
+  ASSERT_EQ(out.shares.size(), 2u);
+  EXPECT_EQ(out.shares[1].mechanism, "effective mass");
+  EXPECT_EQ(out.shares[1].parameters,
+            (std::vector<std::string>{"path_mode1_mass_kg", "path_mode2_frequency_hz"}));
+  EXPECT_DOUBLE_EQ(out.shares[0].share_db, -1.0);
+  EXPECT_DOUBLE_EQ(out.shares[1].share_db, -5.0);
+}
+
 TEST(GapAttributionTest, MechanismNames) {
+  for (const ParameterInfo& p : AllParameters()) {  // every default is a name a config may give
+    const std::vector<std::string>& names = MechanismNames();
+    EXPECT_NE(std::find(names.begin(), names.end(), MechanismOf(p.id)), names.end()) << p.name;
+  }
   EXPECT_EQ(MechanismOf(ParameterId::kRadialLoad), "load");
   EXPECT_EQ(MechanismOf(ParameterId::kSensorGain), "sensor gain (not physics)");
   EXPECT_EQ(MechanismOf(ParameterId::kPathMode3Mass), "effective mass");

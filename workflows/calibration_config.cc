@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "base/error.h"
+#include "calibrate/gap_attribution.h"
 #include "base/strings.h"
 #include "data/file_util.h"
 #include "data/recording.h"
@@ -245,6 +246,7 @@ void ReadParameters(YamlMap& cal, CalibrationConfig* config, ConfigErrors& error
       p.Get("lower", &spec.lower, &errors, true);
       p.Get("upper", &spec.upper, &errors, true);
       ReadPrior(p, &spec, errors);
+      p.GetChoice("mechanism", MechanismNames(), &spec.mechanism, &errors, false);
       p.CheckUnknownKeys(&errors);
       if (!spec.name.empty()) {
         if (!spec.has_initial && spec.name != "resonator_frequency_hz") {
@@ -371,6 +373,7 @@ bool MakeFreeParameters(const CalibrationConfig& c, double band_centre_hz,
     if (!p.has_initial) initial = std::clamp(band_centre_hz, p.lower, p.upper);
     if (!MakeFreeParameter(p.name, initial, p.lower, p.upper, p.where, &fp, error)) return false;
     if (!ApplyParameterPrior(p, &fp, error)) return false;
+    fp.mechanism = p.mechanism;
     free->push_back(fp);
   }
   return CheckParameterSet(*free, error);

@@ -63,6 +63,7 @@ struct ParameterSpec {
   std::string prior_kind;  // "", "lognormal", "normal"
   double prior_center = 0, prior_spread = 0;  // median and factor, or mean and sd
   std::string prior_source;                    // where the figure comes from (report.json)
+  std::string mechanism;  // the gap attribution's mechanism; empty: the parameter's default
 };
 
 struct TwinSpec {
