@@ -568,13 +568,14 @@ bool CheckStart(const Problem& problem, const std::vector<CalibrationRecord>& re
   return true;
 }
 
-// Stage 2. The resonator's start from the measured band: a scan of the cost over the resonator
-// frequency (the other parameters at their starts), the best point replacing the configured value.
+// Stage 2. The frequencies' starts: a scan of the cost over the resonator frequency around the
+// measured band, and over each path mode's frequency (the other parameters at their starts), the
+// best point replacing the configured value.
 // A resonance sweeping through the band makes the cost multimodal in f_r; the scan puts the start
 // in the right basin.
-void ScanResonatorStart(const Problem& problem, const std::vector<CalibrationRecord>& records,
-                        const std::vector<FreeParameter>& free, const SolveOptions& options,
-                        std::vector<double>* z0, CalibrationResult* out) {
+void ScanFrequencyStarts(const Problem& problem, const std::vector<CalibrationRecord>& records,
+                         const std::vector<FreeParameter>& free, const SolveOptions& options,
+                         std::vector<double>* z0, CalibrationResult* out) {
   const int n = static_cast<int>(free.size());
   for (int i = 0; i < n && options.resonator_scan_points > 1; ++i) {
     if (free[i].id != ParameterId::kResonatorFrequency) continue;
@@ -595,6 +596,39 @@ void ScanResonatorStart(const Problem& problem, const std::vector<CalibrationRec
       }
     }
     out->resonator_scan_best_hz = free[i].FromSolver((*z0)[i]);
+  }
+  // The transfer path's mode frequencies, one after the other over their bounds (log-spaced; the
+  // points of one mode in parallel), each from the best of the modes before it: the modes are
+  // sharp (ζ ≈ 0.005–0.01 on CWRU), so the cost in a mode's frequency has a narrow valley per
+  // hump of the spectrum, and a start that lies one hump off stays there.
+  for (int i = 0; i < n && options.resonator_scan_points > 1; ++i) {
+    int mode = 0, quantity = 0;
+    if (!PathModeParameter(free[i].id, &mode, &quantity) || quantity != 0) continue;
+    const int P = options.resonator_scan_points;
+    std::vector<double> f(P), c(P, std::numeric_limits<double>::infinity());
+    for (int k = 0; k < P; ++k) {
+      f[k] = free[i].lower * std::pow(free[i].upper / free[i].lower, k / (P - 1.0));
+    }
+    ParallelFor(P, options.num_threads, [&](size_t k) {
+      std::vector<double> z = *z0;
+      z[i] = free[i].ToSolver(f[k]);
+      double cost;
+      if (problem.Cost(z, &cost)) c[k] = cost;
+    });
+    FrequencyScan scan;
+    scan.parameter = free[i].name;
+    scan.start_hz = scan.best_hz = free[i].FromSolver((*z0)[i]);
+    double best_cost;
+    if (!problem.Cost(*z0, &best_cost)) best_cost = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < P; ++k) {
+      scan.points.push_back({f[k], c[k]});
+      if (c[k] < best_cost) {
+        best_cost = c[k];
+        scan.best_hz = f[k];
+      }
+    }
+    (*z0)[i] = free[i].ToSolver(scan.best_hz);
+    out->frequency_scans.push_back(scan);
   }
 }
 
@@ -933,7 +967,7 @@ bool Calibrate(const std::vector<CalibrationRecord>& records,
   for (int i = 0; i < n; ++i) z0[i] = free[i].ToSolver(free[i].initial);
   CHECK_EQ(problem.evaluators().size(), records.size());
   if (!CheckStart(problem, records, z0, &out.cost_initial, error)) return false;
-  ScanResonatorStart(problem, records, free, options, &z0, &out);
+  ScanFrequencyStarts(problem, records, free, options, &z0, &out);
   const std::vector<std::vector<double>> starts = LatinHypercubeStarts(free, options);
   const std::vector<std::vector<double>> seeds =
       MultiStart(problem, free, starts, z0, options, &out);

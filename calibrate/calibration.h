@@ -94,7 +94,8 @@ struct SolveOptions {
   double function_tolerance = 1e-6;
   double parameter_tolerance = 1e-6;
   // Points of the resonator-frequency scan of the start (log-spaced over 0.7·band low … 1.3·band
-  // high within the bounds); ≤ 1: no scan.
+  // high within the bounds), and of each free path-mode frequency's (over its bounds, one mode
+  // after the other); ≤ 1: no scan.
   int resonator_scan_points = 24;
   // Segment bootstrap: refits on B resamples (with replacement) of each record's segments, from
   // the optimum, bootstrap_iterations LM iterations each, seeded (seed, b), in parallel. 0: none.
@@ -171,6 +172,15 @@ struct RecordFit {
   double fault_hz_measured = 0, fault_hz_model = 0;
 };
 
+// The start's scan of one path-mode frequency (Calibrate's stage 2): the cost at each frequency
+// with the other parameters at the start, and the frequency the fit then starts from (the
+// configured start when no point beats it).
+struct FrequencyScan {
+  std::string parameter;
+  std::vector<std::pair<double, double>> points;  // (Hz, cost; ∞ where the model failed)
+  double start_hz = 0, best_hz = 0;
+};
+
 struct CalibrationResult {
   std::vector<ParameterEstimate> parameters;
   std::vector<StartOutcome> starts;
@@ -190,6 +200,7 @@ struct CalibrationResult {
   std::vector<ProfileLikelihood> profiles;
   std::vector<std::pair<double, double>> resonator_scan;  // (f_r Hz, cost) of the start's scan
   double resonator_scan_best_hz = 0;                       // 0 if no scan
+  std::vector<FrequencyScan> frequency_scans;              // the path modes', in order
   // Model evaluations that failed (the simulation refused or diverged, or a feature was not
   // finite) over the whole calibration: the solver rejected those steps and starts (Ceres treats
   // a failed evaluation as an infinite cost and shrinks its trust region). The distinct messages,

@@ -213,6 +213,18 @@ json CalibrationReportJson(const CalibrationConfig& config,
          }
          return a;
        }()},
+      {"frequency_scans", [&] {
+         json a = json::array();
+         for (const FrequencyScan& scan : r.frequency_scans) {
+           json points = json::array();
+           for (const auto& [f, cost] : scan.points) {
+             points.push_back({{"frequency_hz", f}, {"cost", std::isfinite(cost) ? json(cost) : json(nullptr)}});
+           }
+           a.push_back({{"parameter", scan.parameter}, {"start_hz", scan.start_hz},
+                        {"best_hz", scan.best_hz}, {"points", points}});
+         }
+         return a;
+       }()},
       {"amplitude_gap", gap},
       {"gap_rms_db",
        {{"nominal", count ? std::sqrt(sn / count) : NAN},

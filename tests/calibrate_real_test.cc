@@ -195,6 +195,39 @@ TEST(PriorTest, ALogNormalPriorCombinesWithTheDataAsGaussiansDo) {
   EXPECT_EQ(prior.at("source"), "test");
 }
 
+// The path's twin (twin_131_path.yaml) starts 10 % off the truth, which for sharp modes
+// (ζ = 0.005 and 0.009) puts both frequencies at their shared 3100 Hz bound, hundreds of
+// half-power bandwidths from the truth. The start's scan of each mode frequency over its bounds
+// must bring it back into the truth's valley before any LM step (multi-start off, to see the
+// scan alone). Catches: the scan skipped for path modes, its best point not written into the
+// start, a mode scanned with the other mode's index, the start's own cost not compared.
+TEST(PathScanTest, TheFrequencyScanBringsAStartOneHumpOffBack) {
+  const std::string path =
+      std::string(BEARINGCAL_SOURCE_DIR) + "/configs/calibrations/twin_131_path.yaml";
+  CalibrationConfig config;
+  std::string error;
+  ASSERT_TRUE(LoadCalibrationConfig(path, &config, &error)) << error;
+  config.solve.starts = 0;
+  config.solve.attribution_draws = 0;
+  TwinJob job;
+  JobFailure failure;
+  ASSERT_TRUE(PrepareTwinJob(config, path, &job, &failure)) << failure.message;
+  EXPECT_DOUBLE_EQ(job.free[0].initial, 3100.0);  // 2856 · 1.1, at its upper bound
+  EXPECT_DOUBLE_EQ(job.free[3].initial, 3100.0);  // 3345 · 0.9, at its lower bound
+  ASSERT_TRUE(RunTwinJob(&job, &failure)) << failure.message;
+  const std::vector<FrequencyScan>& scans = job.result.frequency_scans;
+  ASSERT_EQ(scans.size(), 2u);
+  EXPECT_EQ(scans[0].parameter, "path_mode1_frequency_hz");
+  EXPECT_EQ(scans[1].parameter, "path_mode2_frequency_hz");
+  EXPECT_EQ(scans[0].points.size(), static_cast<size_t>(config.solve.resonator_scan_points));
+  // 24 log-spaced points over 2400–3100 Hz are 1.1 % apart, over 3100–4000 Hz 1.1 %.
+  EXPECT_NEAR(scans[0].best_hz, 2856.0, 0.02 * 2856.0);
+  EXPECT_NEAR(scans[1].best_hz, 3345.0, 0.02 * 3345.0);
+  // LM from there: both frequencies recovered to 0.5 %.
+  EXPECT_NEAR(job.result.parameters[0].value, 2856.0, 0.005 * 2856.0);
+  EXPECT_NEAR(job.result.parameters[3].value, 3345.0, 0.005 * 3345.0);
+}
+
 TEST(PriorTest, PriorsOutsideTheBoundsOrOfTheWrongKindAreRefused) {
   const std::string dir = ::testing::TempDir();
   const std::string path = dir + "/prior_cal.yaml";

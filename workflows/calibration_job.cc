@@ -241,6 +241,7 @@ bool PrepareTwinJob(const CalibrationConfig& config, const std::string& source, 
         !ApplyParameterPrior(c.parameters[i], &fp, &error)) {
       return bad(error);
     }
+    fp.mechanism = c.parameters[i].mechanism;
     job->free.push_back(fp);
   }
   return true;

@@ -2,6 +2,11 @@
 # process of cwru_131_outer_007_path.yaml: the same drive-end housing, so the same two modes to
 # start from (their spectra have humps at 2.6-2.9 kHz and 3.5-3.6 kHz); the inner-race defect
 # turns with the shaft through the load zone (docs/model.md §4).
+# The path's nominal values (what a calibration's nominal gap and its attribution start from)
+# are the paper's dynamic constants put on the path: each mode's effective mass is the rig's
+# pedestal mass (6.638 kg, rigs/sawalhi_3k3.yaml, S2) and its damping ratio the unit
+# resonator's (0.05); only the frequencies come from the record's spectrum. The calibrations
+# start elsewhere (their own initial values).
 bearing: ../bearings/skf6205.yaml
 rig: ../rigs/sawalhi_3k3.yaml
 operating:
@@ -36,8 +41,8 @@ sensor:
   output: path
   unit: m_s2
   path_modes:
-    - {frequency_hz: 2800, damping_ratio: 0.01, modal_mass_kg: 5.0}
-    - {frequency_hz: 3350, damping_ratio: 0.01, modal_mass_kg: 5.0}
+    - {frequency_hz: 2800, damping_ratio: 0.05, modal_mass_kg: 6.638}
+    - {frequency_hz: 3350, damping_ratio: 0.05, modal_mass_kg: 6.638}
 simulation:
   output_fs_hz: 12000
   duration_s: 1.0

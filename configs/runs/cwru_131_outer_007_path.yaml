@@ -6,6 +6,11 @@
 # - slip as a process: the cage speed wanders about its mean with a 1 % standard deviation and a
 #   0.1 s correlation time (docs/model.md §1.3); the mean slip comes from each record's own BPFO
 #   line when a calibration says mean_slip: record.
+# The path's nominal values (what a calibration's nominal gap and its attribution start from)
+# are the paper's dynamic constants put on the path: each mode's effective mass is the rig's
+# pedestal mass (6.638 kg, rigs/sawalhi_3k3.yaml, S2) and its damping ratio the unit
+# resonator's (0.05); only the frequencies come from the record's spectrum. The calibrations
+# start elsewhere (their own initial values).
 bearing: ../bearings/skf6205.yaml
 rig: ../rigs/sawalhi_3k3.yaml
 operating:
@@ -40,8 +45,8 @@ sensor:
   output: path
   unit: m_s2
   path_modes:
-    - {frequency_hz: 2800, damping_ratio: 0.01, modal_mass_kg: 5.0}
-    - {frequency_hz: 3350, damping_ratio: 0.01, modal_mass_kg: 5.0}
+    - {frequency_hz: 2800, damping_ratio: 0.05, modal_mass_kg: 6.638}
+    - {frequency_hz: 3350, damping_ratio: 0.05, modal_mass_kg: 6.638}
 simulation:
   output_fs_hz: 12000
   duration_s: 1.0

@@ -2,6 +2,11 @@
 # FE channel) with the transfer path and the slip process. The fan-end housing is another path:
 # its spectrum (294, FE) has humps at 1.0-1.1 kHz and 3.3-3.6 kHz, where the modes start. The rig
 # (shaft, pedestal) is the drive end's; the bearing load is the paper's 500 N.
+# The path's nominal values (what a calibration's nominal gap and its attribution start from)
+# are the paper's dynamic constants put on the path: each mode's effective mass is the rig's
+# pedestal mass (6.638 kg, rigs/sawalhi_3k3.yaml, S2) and its damping ratio the unit
+# resonator's (0.05); only the frequencies come from the record's spectrum. The calibrations
+# start elsewhere (their own initial values).
 bearing: ../bearings/skf6203.yaml
 rig: ../rigs/sawalhi_3k3.yaml
 operating:
@@ -36,8 +41,8 @@ sensor:
   output: path
   unit: m_s2
   path_modes:
-    - {frequency_hz: 1100, damping_ratio: 0.02, modal_mass_kg: 5.0}
-    - {frequency_hz: 3450, damping_ratio: 0.02, modal_mass_kg: 5.0}
+    - {frequency_hz: 1100, damping_ratio: 0.05, modal_mass_kg: 6.638}
+    - {frequency_hz: 3450, damping_ratio: 0.05, modal_mass_kg: 6.638}
 simulation:
   output_fs_hz: 12000
   duration_s: 1.0
