@@ -84,6 +84,11 @@ bool ModelParameters<T>::IsValid(std::string* error) const {
         if (error != nullptr) *error = msg.str();
         return false;
       }
+      if (m.sign != 1 && m.sign != -1) {
+        msg << name << " sign " << m.sign << " must be +1 or -1 (the sign of its modal constant)";
+        if (error != nullptr) *error = msg.str();
+        return false;
+      }
     }
     return true;
   }

@@ -304,6 +304,7 @@ ModelParameters<U> ModelParameters<T>::Cast() const {
     out.path_modes[k].frequency_hz = U(path_modes[k].frequency_hz);
     out.path_modes[k].damping_ratio = U(path_modes[k].damping_ratio);
     out.path_modes[k].modal_mass_kg = U(path_modes[k].modal_mass_kg);
+    out.path_modes[k].sign = path_modes[k].sign;
   }
   return out;
 }

@@ -215,6 +215,7 @@ ModelParameters<double> ParameterValues(const ModelParameters<T>& p) {
     v.path_modes[k].frequency_hz = ScalarValue(p.path_modes[k].frequency_hz);
     v.path_modes[k].damping_ratio = ScalarValue(p.path_modes[k].damping_ratio);
     v.path_modes[k].modal_mass_kg = ScalarValue(p.path_modes[k].modal_mass_kg);
+    v.path_modes[k].sign = p.path_modes[k].sign;
   }
   return v;
 }

@@ -7,9 +7,14 @@
 //   A_k(ω) = a/F = (−ω² / m_k) / (ω_k² − ω² + 2 i ζ_k ω_k ω),     A(ω) = Σ_k A_k(ω),
 //
 // which tends to 1/m_k above the mode (the mass line) and to −ω²/(m_k ω_k²) below it (the
-// stiffness line); at ω_k it is i/(2 ζ_k m_k). The sensor reads a(t) = Σ_k a_k(t), where
+// stiffness line); at ω_k it is i/(2 ζ_k m_k). The sensor reads a(t) = Σ_k s_k a_k(t), where
 //
-//   ẍ_k + 2 ζ_k ω_k ẋ_k + ω_k² x_k = F(t) / m_k,     a_k = ẍ_k.
+//   ẍ_k + 2 ζ_k ω_k ẋ_k + ω_k² x_k = F(t) / m_k,     a_k = ẍ_k,
+//
+// and s_k = ±1 is the sign of the mode's modal constant: a point (collocated) FRF has every
+// s_k = +1, a transfer FRF, such as the bearing-to-sensor path, may have either, so that the mass
+// lines of opposite-sign modes cancel and the response falls above the modes (A(ω) = Σ s_k A_k(ω)).
+// The sign is fixed by the run config (sensor.path_modes[k].sign), not calibrated.
 //
 // The path is one-way: the housing's modes are driven by the bearing force and do not act back on
 // the bearing's 5 degrees of freedom (their masses are the housing's, not the pedestal's).
@@ -39,14 +44,16 @@ struct PathMode {
   T frequency_hz = T(3000.0);
   T damping_ratio = T(0.02);
   T modal_mass_kg = T(1.0);
+  // The sign of the modal constant, +1 or −1 (a fixed choice of the model, not a parameter).
+  int sign = 1;
 };
 
 // The modes of a path, advanced sample by sample.
 template <typename T>
 class ModalPath {
  public:
-  // `modes[0 … count)` with 0 < ζ < 1, f > 0 and m > 0 (checked by the caller); `step_s` is the
-  // spacing of the force samples.
+  // `modes[0 … count)` with 0 < ζ < 1, f > 0, m > 0 and sign ±1 (checked by the caller);
+  // `step_s` is the spacing of the force samples.
   ModalPath(const PathMode<T>* modes, int count, double step_s) : count_(count), h_(step_s) {
     using std::cos;
     using std::exp;
@@ -65,7 +72,7 @@ class ModalPath {
       m.p12 = e * s / omega_d;
       m.p21 = -e * m.omega2 / omega_d * s;
       m.p22 = e * (c - m.sigma / omega_d * s);
-      m.inv_mass = T(1.0) / modes[k].modal_mass_kg;
+      m.inv_mass = T(static_cast<double>(modes[k].sign)) / modes[k].modal_mass_kg;  // s_k/m_k
     }
   }
 
@@ -80,7 +87,7 @@ class ModalPath {
   }
 
   // Advances one step to the force `f` (linear from the previous one) and returns the sensor's
-  // acceleration Σ a_k, m/s². The first call starts at rest under `f` (Reset) and returns 0.
+  // acceleration Σ s_k a_k, m/s². The first call starts at rest under `f` (Reset) and returns 0.
   T Push(const T& f) {
     if (!started_) {
       Reset(f);
@@ -106,7 +113,7 @@ class ModalPath {
 
  private:
   struct Mode {
-    T omega2 = T(0.0), sigma = T(0.0), inv_mass = T(0.0);
+    T omega2 = T(0.0), sigma = T(0.0), inv_mass = T(0.0);  // inv_mass carries the sign s_k
     T p11 = T(0.0), p12 = T(0.0), p21 = T(0.0), p22 = T(0.0);
     T x = T(0.0), v = T(0.0);
   };
