@@ -383,6 +383,19 @@ void ReadSensor(YamlMap& top, RunConfig* c, ConfigErrors* errors) {
                           "structural modes: 0.002-0.1");
       modes[k].GetInRange("modal_mass_kg", &m.modal_mass_kg, 0.0, 1e4, true, "kg", errors, true,
                           "the effective modal mass at the sensor");
+      // The sign of the modal constant (docs/model.md §12.1): +1 for every mode of a point FRF;
+      // a transfer FRF's modes may take either, and opposite signs cancel above the modes.
+      int sign = 1;
+      if (modes[k].Get("sign", &sign, errors, false,
+                       "+1 or -1, the sign of the mode's modal constant (default +1)")) {
+        if (sign != 1 && sign != -1) {
+          errors->Add(At(modes[k], "sign") + " = " + std::to_string(sign) +
+                      " must be +1 or -1 (the sign of the mode's modal constant: +1 for a point "
+                      "FRF, either for a transfer FRF); e.g. sign: -1, or remove it for +1");
+        } else {
+          m.sign = sign;
+        }
+      }
       modes[k].CheckUnknownKeys(errors);
     }
     if (s.sensor == SensorOutput::kTransferPath) {
