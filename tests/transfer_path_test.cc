@@ -2,7 +2,9 @@
 // sinusoidal force is the modal accelerance A(ω) = Σ (−ω²/m_k)/(ω_k² − ω² + 2iζ_kω_kω), with the
 // second-order error of the linear interpolation of the force; a constant force leaves it at rest;
 // its free decay has the damped frequency and decay rate of the mode; its Jet derivatives agree
-// with central differences. Then the simulator with the path sensor, and the run config's path.
+// with central differences. The modes' signs (a transfer FRF's modal constants, either sign): the
+// response is Σ s_k A_k, and opposite signs make it fall as ω⁻² above the modes. Then the simulator
+// with the path sensor, and the run config's path.
 #include "model/transfer_path.h"
 
 #include <cmath>
@@ -21,12 +23,13 @@ namespace {
 
 constexpr double kTwoPiD = 2.0 * M_PI;
 
+// Σ_k s_k A_k(ω), the closed form of the path's accelerance.
 std::complex<double> Accelerance(const std::vector<PathMode<double>>& modes, double f_hz) {
   const double w = kTwoPiD * f_hz;
   std::complex<double> a = 0.0;
   for (const PathMode<double>& m : modes) {
     const double wk = kTwoPiD * m.frequency_hz;
-    a += (-w * w / m.modal_mass_kg) /
+    a += (-w * w * m.sign / m.modal_mass_kg) /
          std::complex<double>(wk * wk - w * w, 2.0 * m.damping_ratio * wk * w);
   }
   return a;
@@ -74,6 +77,72 @@ TEST(TransferPathTest, SteadyStateIsTheModalAccelerance) {
   // At resonance one mode's accelerance is i/(2 ζ m): 1/(2·0.01·0.8) = 62.5 (m/s²)/N, plus the
   // other mode's mass line.
   EXPECT_NEAR(std::abs(Accelerance({{3400.0, 0.01, 0.8}}, 3400.0)), 62.5, 1e-9);
+}
+
+PathMode<double> Mode(double f_hz, double zeta, double mass_kg, int sign) {
+  PathMode<double> m;
+  m.frequency_hz = f_hz;
+  m.damping_ratio = zeta;
+  m.modal_mass_kg = mass_kg;
+  m.sign = sign;
+  return m;
+}
+
+// Two modes of opposite sign: the steady state is |Σ s_k A_k| below, at, between and above them,
+// within the interpolation error (2e-3 at 960 kHz). A path that dropped the sign (or put it on
+// the force only, or on one term of the acceleration) gives |Σ A_k|, which differs by far more.
+TEST(TransferPathTest, OppositeSignsGiveTheSignedSum) {
+  const std::vector<PathMode<double>> signed_modes = {Mode(2850.0, 0.02, 1.5, +1),
+                                                      Mode(3400.0, 0.01, 0.8, -1)};
+  const std::vector<PathMode<double>> unsigned_modes = {Mode(2850.0, 0.02, 1.5, +1),
+                                                        Mode(3400.0, 0.01, 0.8, +1)};
+  const double h = 1.0 / 960000.0;
+  for (double f : {600.0, 2000.0, 2850.0, 3100.0, 3400.0, 4500.0, 9000.0}) {
+    const std::complex<double> want = Accelerance(signed_modes, f);
+    const std::complex<double> got = Response(signed_modes, f, h);
+    EXPECT_NEAR(std::abs(got) / std::abs(want), 1.0, 2e-3) << f << " Hz: got " << got
+                                                           << ", want " << want;
+    EXPECT_NEAR(std::abs(got - want) / std::abs(want), 0.0, 2e-3) << f << " Hz";
+    // The test has power: off the resonances (where one mode dominates and the two sums differ
+    // by 1-2 %) the unsigned sum is at least 10 % away.
+    if (f != 2850.0 && f != 3400.0) {
+      EXPECT_GT(std::abs(std::abs(Accelerance(unsigned_modes, f)) / std::abs(want) - 1.0), 0.1)
+          << f << " Hz";
+    }
+  }
+  // Flipping every sign flips the response: the path is linear in s_k/m_k.
+  const std::vector<PathMode<double>> flipped = {Mode(2850.0, 0.02, 1.5, -1),
+                                                 Mode(3400.0, 0.01, 0.8, +1)};
+  const std::complex<double> a = Response(signed_modes, 3100.0, h);
+  const std::complex<double> b = Response(flipped, 3100.0, h);
+  EXPECT_NEAR(std::abs(a + b), 0.0, 1e-12 * std::abs(a));
+}
+
+// Above both modes: with equal masses and opposite signs the mass lines cancel and the accelerance
+// falls as ω⁻² (−40 dB/decade); with equal signs it is flat at Σ 1/m_k. Measured on the path's own
+// steady state at 10 and 20 kHz, ten times the modes. A sign that did not reach the mass line
+// (e.g. applied to the stiffness term only) would leave it flat in both cases.
+TEST(TransferPathTest, OppositeSignsFallAsOmegaToTheMinusTwoAboveTheModes) {
+  const double h = 1.0 / 960000.0;
+  const auto slope_db_per_decade = [&](const std::vector<PathMode<double>>& modes) {
+    const double a1 = std::abs(Response(modes, 10000.0, h));
+    const double a2 = std::abs(Response(modes, 20000.0, h));
+    return 20.0 * std::log10(a2 / a1) / std::log10(2.0);
+  };
+  const double opposite =
+      slope_db_per_decade({Mode(1000.0, 0.02, 2.0, +1), Mode(1500.0, 0.02, 2.0, -1)});
+  const double same =
+      slope_db_per_decade({Mode(1000.0, 0.02, 2.0, +1), Mode(1500.0, 0.02, 2.0, +1)});
+  EXPECT_NEAR(opposite, -40.0, 1.5);
+  EXPECT_NEAR(same, 0.0, 0.5);
+  // The same-sign level is near the mass line 2/m = 1 (m/s²)/N (1.0165 at 10 kHz); the
+  // opposite-sign one is far below it, ≈ (f₂² − f₁²)/(m f²): 0.00654 at 10 kHz (closed form).
+  EXPECT_NEAR(std::abs(Response({Mode(1000.0, 0.02, 2.0, +1), Mode(1500.0, 0.02, 2.0, +1)},
+                                10000.0, h)),
+              1.0165, 0.005);
+  EXPECT_NEAR(std::abs(Response({Mode(1000.0, 0.02, 2.0, +1), Mode(1500.0, 0.02, 2.0, -1)},
+                                10000.0, h)),
+              0.00654, 0.0002);
 }
 
 TEST(TransferPathTest, InterpolationErrorIsSecondOrder) {
@@ -141,6 +210,36 @@ TEST(TransferPathTest, JetDerivativesMatchCentralDifferences) {
     EXPECT_NEAR(y.v[i], fd, 1e-5 * std::abs(fd) + 1e-9) << "parameter " << i;
   }
   EXPECT_NEAR(y.v[2], -y.a / 1.2, 1e-12 * std::abs(y.a));  // a ∝ 1/m exactly
+}
+
+// The sign is not a parameter: Cast keeps it (the calibration's Jet parameters come from Cast),
+// and a negative mode negates the Jet path's value and its derivatives.
+TEST(TransferPathTest, SignSurvivesCastAndNegatesTheJetPath) {
+  ModelParameters<double> p;
+  p.path_modes[1].sign = -1;
+  const ModelParameters<Jet> pj = p.Cast<Jet>();
+  EXPECT_EQ(pj.path_modes[0].sign, 1);
+  EXPECT_EQ(pj.path_modes[1].sign, -1);
+  const auto run = [](int sign) {
+    PathMode<Jet> mode;
+    mode.frequency_hz = Jet(2900.0, 0);
+    mode.damping_ratio = Jet(0.03, 1);
+    mode.modal_mass_kg = Jet(1.2, 2);
+    mode.sign = sign;
+    ModalPath<Jet> path(&mode, 1, 1.0 / 48000.0);
+    Jet y(0.0);
+    for (int n = 0; n < 400; ++n) y = path.Push(Jet(n < 20 ? 100.0 * n : 0.0));
+    return y;
+  };
+  const Jet plus = run(+1), minus = run(-1);
+  ASSERT_NE(plus.a, 0.0);
+  EXPECT_EQ(minus.a, -plus.a);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(minus.v[i], -plus.v[i]) << "parameter " << i;
+  // The model refuses a sign other than ±1.
+  p.path_modes[1].sign = 0;
+  std::string error;
+  EXPECT_FALSE(p.IsValid(&error));
+  EXPECT_NE(error.find("path mode 2 sign 0 must be +1 or -1"), std::string::npos) << error;
 }
 
 std::string SourceDir() {
@@ -219,6 +318,33 @@ TEST(TransferPathTest, RunConfigPathSection) {
   EXPECT_EQ(run.params.path_modes[1].frequency_hz, 3400.0);
   EXPECT_EQ(run.params.path_modes[1].damping_ratio, 0.01);
   EXPECT_EQ(run.params.path_modes[1].modal_mass_kg, 0.8);
+  EXPECT_EQ(run.params.path_modes[0].sign, 1);  // the default
+  EXPECT_EQ(run.params.path_modes[1].sign, 1);
+  EXPECT_EQ(load("  output: path\n  path_modes:\n"
+                 "    - {frequency_hz: 2850, damping_ratio: 0.02, modal_mass_kg: 1.5, sign: +1}\n"
+                 "    - {frequency_hz: 3400, damping_ratio: 0.01, modal_mass_kg: 0.8, sign: -1}\n",
+                 &run),
+            "");
+  EXPECT_EQ(run.params.path_modes[0].sign, 1);
+  EXPECT_EQ(run.params.path_modes[1].sign, -1);
+  // A sign other than ±1 is refused at its line, naming the key and the fix.
+  for (const std::string bad : {"0", "2"}) {
+    const std::string e = load("  output: path\n  path_modes:\n"
+                               "    - {frequency_hz: 2850, damping_ratio: 0.02, modal_mass_kg: 1.5}\n"
+                               "    - {frequency_hz: 3400, damping_ratio: 0.01, modal_mass_kg: 0.8, "
+                               "sign: " + bad + "}\n",
+                               &run);
+    EXPECT_NE(e.find("path_run.yaml:9:"), std::string::npos) << e;
+    EXPECT_NE(e.find("key 'sensor.path_modes[1].sign' = " + bad + " must be +1 or -1"),
+              std::string::npos)
+        << e;
+    EXPECT_NE(e.find("e.g. sign: -1"), std::string::npos) << e;
+  }
+  EXPECT_NE(load("  output: path\n  path_modes:\n    - {frequency_hz: 2000, damping_ratio: 0.02, "
+                 "modal_mass_kg: 1, sign: minus}\n",
+                 &run)
+                .find("sensor.path_modes[0].sign"),
+            std::string::npos);
   EXPECT_NE(load("  output: path\n", &run).find("output: path needs 1 to 4 path_modes"),
             std::string::npos);
   EXPECT_NE(load("  path_modes:\n    - {frequency_hz: 2850, damping_ratio: 0.02, "
