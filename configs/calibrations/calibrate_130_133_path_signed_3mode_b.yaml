@@ -1,0 +1,36 @@
+# CWRU 130-133 fitted jointly as calibrate_130_133_path_signed.yaml (the second path mode negative),
+# with a third, positive mode near 4.4 kHz, started from the two-mode fit. The signs are fixed; nine
+# path parameters are free, the cage-speed spread profiled.
+model: ../runs/cwru_131_outer_007_path_signed_3mode_b.yaml
+records:
+  - {path: "${BEARINGCAL_DATA_DIR}/130.mat", channel: DE}
+  - {path: "${BEARINGCAL_DATA_DIR}/131.mat", channel: DE}
+  - {path: "${BEARINGCAL_DATA_DIR}/132.mat", channel: DE}
+  - {path: "${BEARINGCAL_DATA_DIR}/133.mat", channel: DE}
+calibration:
+  family: bpfo
+  harmonics: 5
+  band: protrugram
+  segment_s: 1.0
+  shape_bands: 8
+  psd_bands: 16
+  psd_range_hz: [2000, 4400]
+  mean_slip: record
+  cage_speed_sd_grid_percent: [0.5, 1, 2]
+  derivatives: autodiff
+  starts: 4
+  start_iterations: 3
+  refine: 2
+  max_iterations: 30
+  seed: 1
+  threads: 2
+  parameters:
+    - {name: path_mode1_frequency_hz, initial: 2775, lower: 2400, upper: 3100}
+    - {name: path_mode1_damping_ratio, initial: 0.018, lower: 0.002, upper: 0.2}
+    - {name: path_mode1_mass_kg, initial: 4.53, lower: 0.05, upper: 200}
+    - {name: path_mode2_frequency_hz, initial: 3485, lower: 3100, upper: 4000}
+    - {name: path_mode2_damping_ratio, initial: 0.014, lower: 0.002, upper: 0.2}
+    - {name: path_mode2_mass_kg, initial: 3.89, lower: 0.05, upper: 200}
+    - {name: path_mode3_frequency_hz, initial: 4400, lower: 3900, upper: 5000}
+    - {name: path_mode3_damping_ratio, initial: 0.02, lower: 0.002, upper: 0.2}
+    - {name: path_mode3_mass_kg, initial: 27.5, lower: 0.05, upper: 200}
