@@ -67,6 +67,9 @@ class RecordEvaluator {
       : record_(record), free_(free), features_(features),
         fault_hz_(ModelFaultHz(record.setup, features.family)),
         inject_nan_(std::move(inject_nan)), log_(std::move(log)) {
+    for (size_t i = 0; i < free.size(); ++i) {
+      if (free[i].id == ParameterId::kPsdBackground) background_ = static_cast<int>(i);
+    }
     const MeasuredFeatures& m = record.features;
     measured_ = m.line_db;
     measured_.insert(measured_.end(), m.shape_db.begin(), m.shape_db.end());
@@ -95,7 +98,8 @@ class RecordEvaluator {
   bool Features(const double* values, std::vector<double>* f, std::string* error) const {
     std::vector<double> x;
     if (!Segment(values, &x, error)) return false;
-    if (!SimulatedFeatures(x, record_.features, features_, fault_hz_, f, error)) {
+    const double background = background_ >= 0 ? values[background_] : 0.0;
+    if (!SimulatedFeatures(x, record_.features, features_, fault_hz_, f, error, background)) {
       return false;
     }
     if (inject_nan_ && inject_nan_(std::vector<double>(values, values + free_.size()))) {
@@ -159,7 +163,9 @@ class RecordEvaluator {
       if (!Simulate(record_.setup, p, record_.simulation, &sim, error)) return false;
       for (Jet& a : sim.acceleration) a *= gain;
       std::vector<Jet> f;
-      if (!SimulatedFeatures(sim.acceleration, record_.features, features_, fault_hz_, &f, error)) {
+      const Jet background = background_ >= 0 ? jv[background_] : Jet(0.0);
+      if (!SimulatedFeatures(sim.acceleration, record_.features, features_, fault_hz_, &f, error,
+                             background)) {
         return false;
       }
       if (inject_nan_ && inject_nan_(values)) {
@@ -187,6 +193,7 @@ class RecordEvaluator {
   std::function<bool(const std::vector<double>&)> inject_nan_;
   std::shared_ptr<EvaluationLog> log_;
   std::vector<double> measured_, sigma_;
+  int background_ = -1;  // index of psd_background among the free parameters, if free
 };
 
 // Analytic (autodiff) cost of one record.

@@ -371,7 +371,9 @@ bool SegmentStatistics(const std::string& where, const std::vector<double>& x,
       return Fail(error, where + "segment " + std::to_string(s) + ": " + why);
     }
     std::vector<double> f = PowersToFeatures(p, std::vector<double>(ns, 0.0), o.harmonics);
-    const std::vector<double> psd = CenteredDb(SpectrumBandPowers(seg, m.fs_hz, m.psd_edges_hz));
+    const std::vector<double> bands = SpectrumBandPowers(seg, m.fs_hz, m.psd_edges_hz);
+    for (double b : bands) m.psd_mean_power += b / (static_cast<double>(bands.size()) * m.segments);
+    const std::vector<double> psd = CenteredDb(bands);
     f.insert(f.end(), psd.begin(), psd.end());
     fl.resize(nf, 0.0);
     EnvelopeSpectrum<double> seg_ses;
@@ -473,7 +475,7 @@ Adequacy CheckAdequacy(const MeasuredFeatures& m, const FeatureOptions& o) {
 template <typename T>
 bool SimulatedFeatures(const std::vector<T>& x, const MeasuredFeatures& m,
                        const FeatureOptions& options, double fault_hz, std::vector<T>* features,
-                       std::string* error) {
+                       std::string* error, const T& psd_background) {
   if (static_cast<int>(x.size()) != m.segment_samples) {
     return Fail(error, "simulated segment has " + std::to_string(x.size()) + " samples, the measured " +
                     std::to_string(m.segment_samples));
@@ -485,7 +487,9 @@ bool SimulatedFeatures(const std::vector<T>& x, const MeasuredFeatures& m,
   }
   *features = PowersToFeatures(p, m.floor_power, options.harmonics);
   if (!m.psd_edges_hz.empty()) {
-    const std::vector<T> psd = CenteredDb(SpectrumBandPowers(x, m.fs_hz, m.psd_edges_hz));
+    std::vector<T> bands = SpectrumBandPowers(x, m.fs_hz, m.psd_edges_hz);
+    for (T& b : bands) b += psd_background * m.psd_mean_power;
+    const std::vector<T> psd = CenteredDb(bands);
     features->insert(features->end(), psd.begin(), psd.end());
   }
   return true;
@@ -493,11 +497,9 @@ bool SimulatedFeatures(const std::vector<T>& x, const MeasuredFeatures& m,
 
 template bool SimulatedFeatures<double>(const std::vector<double>&, const MeasuredFeatures&,
                                         const FeatureOptions&, double, std::vector<double>*,
-                                        std::string*);
-template bool SimulatedFeatures<Jet>(const std::vector<Jet>&,
-                                                       const MeasuredFeatures&,
-                                                       const FeatureOptions&, double,
-                                                       std::vector<Jet>*,
-                                                       std::string*);
+                                        std::string*, const double&);
+template bool SimulatedFeatures<Jet>(const std::vector<Jet>&, const MeasuredFeatures&,
+                                     const FeatureOptions&, double, std::vector<Jet>*,
+                                     std::string*, const Jet&);
 
 }  // namespace bearingcal

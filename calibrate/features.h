@@ -57,6 +57,10 @@ struct MeasuredFeatures {
   std::vector<double> shape_edges_hz;            // 2J: lo, hi of each sub-band
   std::vector<double> psd_db, psd_sigma_db;      // L: the spectrum's band levels about their mean
   std::vector<double> psd_edges_hz;              // 2L
+  // The mean absolute band power of the spectrum's bands over the segments ((m/s²)² per band):
+  // the unit of the psd_background parameter (a white measurement background added to the
+  // simulated bands, as a fraction of this).
+  double psd_mean_power = 0;
   // Mean SES floor power under each feature's line window: added to the simulated (noise-free)
   // powers, so that measured and simulated features both read line + floor.
   std::vector<double> floor_power;               // K + J (the spectrum's levels have none)
@@ -97,10 +101,14 @@ Adequacy CheckAdequacy(const MeasuredFeatures& m, const FeatureOptions& options)
 
 // The features (line levels, then shape, then the spectrum's band levels) of a simulated segment `x` (m/s², the record's rate)
 // whose fault fundamental is `fault_hz`, in the frozen band of `m`. T = double or Jet (model/scalar.h).
+// `psd_background`: a white background added to each simulated spectrum band before its level is
+// taken, as a fraction of m.psd_mean_power (the psd_background parameter; 0: none). The measured
+// bands hold the record's background (other machinery, the sensor's noise); the model's do not,
+// and without it a background flattens the measured humps against the model's.
 template <typename T>
 bool SimulatedFeatures(const std::vector<T>& x, const MeasuredFeatures& m,
                        const FeatureOptions& options, double fault_hz, std::vector<T>* features,
-                       std::string* error);
+                       std::string* error, const T& psd_background = T(0.0));
 
 namespace features {
 

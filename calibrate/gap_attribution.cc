@@ -42,6 +42,8 @@ std::string MechanismOf(ParameterId id) {
       return "load";
     case ParameterId::kSensorGain:
       return "sensor gain (not physics)";
+    case ParameterId::kPsdBackground:
+      return "measurement background (not physics)";
     default:
       return "other";
   }
@@ -50,7 +52,8 @@ std::string MechanismOf(ParameterId id) {
 const std::vector<std::string>& MechanismNames() {
   static const std::vector<std::string> kNames = {
       "stiffness", "damping",         "effective mass", "contact",
-      "friction",  "defect geometry", "load",           "sensor gain (not physics)"};
+      "friction",  "defect geometry", "load",           "sensor gain (not physics)",
+      "measurement background (not physics)"};
   return kNames;
 }
 

@@ -43,7 +43,8 @@ namespace bearingcal {
 inline constexpr int kMaxShapleyMechanisms = 6;
 
 // "stiffness", "damping", "effective mass", "contact", "friction", "defect geometry", "load",
-// "sensor gain (not physics)": the default mechanism of a parameter.
+// "sensor gain (not physics)", "measurement background (not physics)": the default mechanism of
+// a parameter.
 std::string MechanismOf(ParameterId id);
 // Every mechanism name, in the order above: what FreeParameter::mechanism may say.
 const std::vector<std::string>& MechanismNames();

@@ -87,6 +87,9 @@ const std::vector<ParameterInfo>& AllParameters() {
        "effective modal mass of transfer-path mode 4 at the sensor"},
       {ParameterId::kPedestalMass, "pedestal_mass", "kg", true,
        "m_p, the effective mass of the pedestal (outer ring and housing)"},
+      {ParameterId::kPsdBackground, "psd_background", "1", true,
+       "white background of the spectrum feature, a fraction of the record's mean band power "
+       "(not physics)"},
   };
   return kAll;
 }
@@ -204,6 +207,8 @@ double CurrentValue(ParameterId id, const ModelParameters<double>& p,
       return p.radial_load_n;
     case ParameterId::kSensorGain:
       return 1.0;
+    case ParameterId::kPsdBackground:
+      return 0.0;
     default:
       break;
   }
@@ -294,6 +299,8 @@ void ApplyParameters(const std::vector<FreeParameter>& free, const T* values,
       case ParameterId::kSensorGain:
         *sensor_gain = v;
         break;
+      case ParameterId::kPsdBackground:
+        break;  // a feature's, not the model's (RecordEvaluator)
       default: {
         int mode = 0, quantity = 0;
         if (PathModeParameter(free[i].id, &mode, &quantity)) {

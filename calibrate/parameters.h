@@ -21,6 +21,9 @@
 //   path_mode<k>_damping_ratio –     ζ_k of that mode
 //   path_mode<k>_mass_kg     kg      m_k, its effective modal mass at the sensor
 //   pedestal_mass            kg      m_p, the pedestal's (outer ring and housing) effective mass
+//   psd_background           –       a white measurement background in the spectrum feature's
+//                                    simulated bands, as a fraction of the record's mean band
+//                                    power (not physics; nominal 0; needs psd_bands)
 // When both resonator_frequency_hz and resonator_stiffness (or damping ratio and damping) are
 // free, the configuration is refused: they set the same field.
 //
@@ -72,6 +75,7 @@ enum class ParameterId {
   kPathMode4DampingRatio,
   kPathMode4Mass,
   kPedestalMass,
+  kPsdBackground,
 };
 
 // For a path-mode parameter: its mode (0-based) and quantity (0 frequency, 1 damping ratio,

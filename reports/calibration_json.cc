@@ -102,6 +102,7 @@ json CalibrationReportJson(const CalibrationConfig& config,
       bool covered = false;
       for (const ParameterEstimate& e : r.parameters) covered = covered || SharesField(e.spec.id, info.id);
       if (covered) continue;
+      if (info.id == ParameterId::kPsdBackground) continue;  // a feature's nuisance, not the model's
       int mode = 0, quantity = 0;  // the path's modes only where the model has them
       if (PathModeParameter(info.id, &mode, &quantity) &&
           mode >= records.front().setup.path_modes) {

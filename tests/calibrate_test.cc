@@ -692,6 +692,13 @@ TEST(CalibrationConfigTest, PathModeParametersNeedTheirModes) {
       << e;
   EXPECT_NE(e.find("upper bound 1.500 must be below 1"), std::string::npos) << e;
   EXPECT_NE(e.find("psd_bands needs a range 0 < lo < hi"), std::string::npos) << e;
+  // The spectrum's background without a spectrum feature.
+  e = load("runs/cwru_131_outer_007_path.yaml",
+           "  parameters:\n    - {name: psd_background, initial: 0.01, lower: 1e-5, upper: 1}\n");
+  EXPECT_NE(e.find("parameter 'psd_background' is the spectrum feature's background, but "
+                   "calibration.psd_bands is not set"),
+            std::string::npos)
+      << e;
 }
 
 TEST(CalibrationConfigTest, EveryShippedCalibrationConfigLoads) {

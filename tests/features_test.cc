@@ -385,5 +385,52 @@ TEST(SimulatedFeaturesTest, DoubleAndJetPathsAgreeWithTheClosedFormAndItsDerivat
   EXPECT_NE(error.find("11999 samples, the measured 12000"), std::string::npos) << error;
 }
 
+// The spectrum feature's background (psd_background): with two bands over the carrier's
+// components (2650–3250 Hz: c_0, c_1, c_2; 3250–3850 Hz: c_3 … c_5) and band powers B_j, the
+// levels are 10 log10(B_j + b M) about their mean, M the measured segments' mean band power. So
+// at b = 0 they are the noise-free levels, a background far above both bands flattens them to 0,
+// and ∂/∂b at 0 is (10/ln 10)·M·(1/B_j − mean_k 1/B_k).
+// Catches: the background added after the levels are taken (or in dB), scaled by the simulated
+// instead of the measured mean power, M not the mean over the bands and segments, the Jet path
+// dropping the background's derivative.
+TEST(SimulatedFeaturesTest, SpectrumBackgroundIsAddedToTheBandsBeforeTheirLevels) {
+  FeatureOptions o = Options(0);
+  o.psd_bands = 2;
+  o.psd_lo_hz = 2650;
+  o.psd_hi_hz = 3850;
+  MeasuredFeatures m;
+  std::string error;
+  ASSERT_TRUE(MeasureFeatures(Record({1.0, 1.0, 1.0}), 100.0, o, &m, &error)) << error;
+  const std::vector<double> x = Signal(1.0);
+  const std::vector<double> B = features::SpectrumBandPowers(x, kFs, m.psd_edges_hz);
+  ASSERT_EQ(B.size(), 2u);
+  EXPECT_NEAR(m.psd_mean_power, 0.5 * (B[0] + B[1]), 1e-9 * B[0]);  // three equal segments
+  // The bands' power ratio is the components': (1 + 0.09 + 0.0144) / (0.0025 + 0.0004 + 0.000064).
+  EXPECT_NEAR(B[0] / B[1], 1.1044 / 0.002964, 0.02 * 1.1044 / 0.002964);
+  std::vector<double> f0, fb;
+  ASSERT_TRUE(SimulatedFeatures(x, m, o, kF0, &f0, &error, 0.0)) << error;
+  const size_t k = f0.size() - 2;
+  EXPECT_NEAR(f0[k] - f0[k + 1], Db10(B[0] / B[1]), 1e-9);
+  EXPECT_NEAR(f0[k] + f0[k + 1], 0.0, 1e-9);
+  ASSERT_TRUE(SimulatedFeatures(x, m, o, kF0, &fb, &error, 1e6)) << error;
+  EXPECT_NEAR(fb[k], 0.0, 1e-3);
+  EXPECT_NEAR(fb[k + 1], 0.0, 1e-3);
+  // b = 0.01: the closed form.
+  ASSERT_TRUE(SimulatedFeatures(x, m, o, kF0, &fb, &error, 0.01)) << error;
+  const double M = m.psd_mean_power;
+  const double l0 = Db10(B[0] + 0.01 * M), l1 = Db10(B[1] + 0.01 * M);
+  EXPECT_NEAR(fb[k], l0 - 0.5 * (l0 + l1), 1e-9);
+  // The derivative in b through the Jet path.
+  std::vector<Jet> xj(x.begin(), x.end()), fj;
+  Jet b(0.0);
+  b.v[0] = 1.0;
+  ASSERT_TRUE(SimulatedFeatures<Jet>(xj, m, o, kF0, &fj, &error, b)) << error;
+  const double c = 10.0 / std::log(10.0) * M;
+  const double mean_inv = 0.5 * (1.0 / B[0] + 1.0 / B[1]);
+  EXPECT_NEAR(fj[k].v[0], c * (1.0 / B[0] - mean_inv), 1e-6 * std::abs(c * mean_inv));
+  EXPECT_NEAR(fj[k + 1].v[0], c * (1.0 / B[1] - mean_inv), 1e-6 * std::abs(c * mean_inv));
+  for (size_t i = 0; i < k; ++i) EXPECT_EQ(fj[i].v[0], 0.0) << i;  // the lines do not see it
+}
+
 }  // namespace
 }  // namespace bearingcal

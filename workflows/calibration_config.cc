@@ -259,6 +259,11 @@ void ReadParameters(YamlMap& cal, CalibrationConfig* config, ConfigErrors& error
           errors.Add(why);
         } else {
           CheckPathModeParameter(fp, spec.where, config->model, errors);
+          if (fp.id == ParameterId::kPsdBackground && config->features.psd_bands < 2) {
+            errors.Add(spec.where + ": parameter 'psd_background' is the spectrum feature's "
+                       "background, but calibration.psd_bands is not set; give psd_bands and "
+                       "psd_range_hz, or drop the parameter");
+          }
           if (!ApplyParameterPrior(spec, &fp, &why)) errors.Add(why);
         }
       }
