@@ -70,6 +70,9 @@ class RecordEvaluator {
     for (size_t i = 0; i < free.size(); ++i) {
       if (free[i].id == ParameterId::kPsdBackground) background_ = static_cast<int>(i);
     }
+    // Realisations differ only where the model draws random numbers.
+    const bool random = record.setup.cage_speed_sd != 0.0 || record.setup.slip_jitter_rad != 0.0;
+    realisations_ = random ? std::max(1, features.realisations) : 1;
     const MeasuredFeatures& m = record.features;
     measured_ = m.line_db;
     measured_.insert(measured_.end(), m.shape_db.begin(), m.shape_db.end());
@@ -84,23 +87,29 @@ class RecordEvaluator {
 
   // Simulated features at physical values (double).
   // The simulated segment (m/s², the sensor gain applied) at physical values.
-  bool Segment(const double* values, std::vector<double>* acceleration, std::string* error) const {
+  bool Segment(const double* values, std::vector<double>* acceleration, std::string* error,
+               int realisation = 0) const {
     ModelParameters<double> p;
     double gain = 1.0;
     ApplyParameters(free_, values, record_.base, record_.contact_stiffness_base, &p, &gain);
     SimulationResult<double> sim;
-    if (!Simulate(record_.setup, p, record_.simulation, &sim, error)) return false;
+    if (!Simulate(Realisation(realisation), p, record_.simulation, &sim, error)) return false;
     for (double& a : sim.acceleration) a *= gain;
     *acceleration = std::move(sim.acceleration);
     return true;
   }
 
   bool Features(const double* values, std::vector<double>* f, std::string* error) const {
-    std::vector<double> x;
-    if (!Segment(values, &x, error)) return false;
     const double background = background_ >= 0 ? values[background_] : 0.0;
-    if (!SimulatedFeatures(x, record_.features, features_, fault_hz_, f, error, background)) {
-      return false;
+    f->clear();
+    for (int r = 0; r < realisations_; ++r) {
+      std::vector<double> x, fr;
+      if (!Segment(values, &x, error, r)) return false;
+      if (!SimulatedFeatures(x, record_.features, features_, fault_hz_, &fr, error, background)) {
+        return false;
+      }
+      if (f->empty()) f->assign(fr.size(), 0.0);
+      for (size_t i = 0; i < fr.size(); ++i) (*f)[i] += fr[i] / realisations_;
     }
     if (inject_nan_ && inject_nan_(std::vector<double>(values, values + free_.size()))) {
       for (double& v : *f) v = std::numeric_limits<double>::quiet_NaN();
@@ -159,14 +168,19 @@ class RecordEvaluator {
       ModelParameters<Jet> p;
       Jet gain;
       ApplyParameters(free_, jv.data(), record_.base, record_.contact_stiffness_base, &p, &gain);
-      SimulationResult<Jet> sim;
-      if (!Simulate(record_.setup, p, record_.simulation, &sim, error)) return false;
-      for (Jet& a : sim.acceleration) a *= gain;
-      std::vector<Jet> f;
       const Jet background = background_ >= 0 ? jv[background_] : Jet(0.0);
-      if (!SimulatedFeatures(sim.acceleration, record_.features, features_, fault_hz_, &f, error,
-                             background)) {
-        return false;
+      std::vector<Jet> f;
+      for (int rz = 0; rz < realisations_; ++rz) {
+        SimulationResult<Jet> sim;
+        if (!Simulate(Realisation(rz), p, record_.simulation, &sim, error)) return false;
+        for (Jet& a : sim.acceleration) a *= gain;
+        std::vector<Jet> fr;
+        if (!SimulatedFeatures(sim.acceleration, record_.features, features_, fault_hz_, &fr,
+                               error, background)) {
+          return false;
+        }
+        if (f.empty()) f.assign(fr.size(), Jet(0.0));
+        for (size_t i = 0; i < fr.size(); ++i) f[i] += fr[i] / double(realisations_);
       }
       if (inject_nan_ && inject_nan_(values)) {
         for (Jet& v : f) v = Jet(std::numeric_limits<double>::quiet_NaN());
@@ -194,6 +208,14 @@ class RecordEvaluator {
   std::shared_ptr<EvaluationLog> log_;
   std::vector<double> measured_, sigma_;
   int background_ = -1;  // index of psd_background among the free parameters, if free
+  int realisations_ = 1;  // FeatureOptions::realisations where the model is random, else 1
+
+  // The record's setup with realisation r's seed (r = 0: the config's).
+  ModelSetup Realisation(int r) const {
+    ModelSetup s = record_.setup;
+    s.seed += static_cast<uint64_t>(r) * 0x9E3779B97F4A7C15ull;
+    return s;
+  }
 };
 
 // Analytic (autodiff) cost of one record.

@@ -222,6 +222,8 @@ bool FeatureOptions::IsValid(std::string* error) const {
     m << "calibration.segment_s = " << segment_s << ": must lie in [0.2, 10] s";
   } else if (shape_bands < 0 || shape_bands == 1 || shape_bands > 64) {
     m << "calibration.shape_bands = " << shape_bands << ": must be 0 or lie in [2, 64]";
+  } else if (realisations < 1 || realisations > 16) {
+    m << "calibration.model_realisations = " << realisations << ": must lie in [1, 16]";
   } else if (!(floor_db > 0.0 && floor_db < 20.0)) {
     m << "calibration.noise_floor_db = " << floor_db << ": must lie in (0, 20) dB";
   } else if (!(slip_tolerance > 0.0 && slip_tolerance < 0.1)) {
@@ -397,9 +399,11 @@ bool SegmentStatistics(const std::string& where, const std::vector<double>& x,
   for (size_t i = 0; i < nf; ++i) {
     const double mean = sum[i] / S;
     const double var = std::max(0.0, (sum2[i] - S * mean * mean) / (S - 1.0));
-    // The simulated segment is one realisation too (slip jitter): its feature scatters as a
-    // measured segment's does, so the residual's variance is s²/S (the measured mean) + s².
-    const double sigma = std::max(std::sqrt(var * (1.0 + 1.0 / S)), o.floor_db);
+    // The simulated segment is a realisation too (slip jitter, cage wander): its feature scatters
+    // as a measured segment's does, so the residual's variance is s²/S (the measured mean) + s²/R
+    // (the mean of R model realisations, FeatureOptions::realisations).
+    const double sigma =
+        std::max(std::sqrt(var * (1.0 / std::max(1, o.realisations) + 1.0 / S)), o.floor_db);
     if (static_cast<int>(i) < o.harmonics) {
       m.floor_power.push_back(floor_sum[i] / S);
       m.line_db.push_back(mean);

@@ -38,6 +38,11 @@ struct FeatureOptions {
   // The adequacy rule (CheckAdequacy): the family's fundamental must stand this far above the
   // SES floor under it for the model's defect to apply to the record; 0 turns the rule off.
   double min_line_prominence_db = 10.0;
+  // Realisations of the model's random processes (cage-speed wander, slip jitter) whose features
+  // are averaged, R: the measured features are a mean over S segments, each its own realisation,
+  // so one model realisation carries its own offset into the fit (a bias when it is the same at
+  // every evaluation). σ² = s²(1/S + 1/R). 1: one realisation (σ² = s²(1 + 1/S)).
+  int realisations = 1;
   bool IsValid(std::string* error) const;
 };
 

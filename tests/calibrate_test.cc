@@ -383,6 +383,48 @@ TEST_F(TwinFixture, TheSameFitTwiceIsBitIdenticalWhateverTheThreads) {
   }
 }
 
+// model_realisations: the features are the mean over R realisations of the model's random
+// processes, realisation r with the seed + r·0x9E3779B97F4A7C15; residuals and Jacobian are then
+// the means of the single realisations' (σ is the record's either way). A model without
+// randomness is simulated once, whatever R. Catches: the sum not divided by R, every
+// realisation with the same seed, the Jet path averaging differently from the double path.
+TEST_F(TwinFixture, ModelRealisationsAverageTheFeaturesOfTheirSeeds) {
+  CalibrationRecord rec = record_;
+  rec.setup.cage_speed_sd = 0.01;
+  rec.setup.cage_speed_correlation_s = 0.1;
+  const std::vector<double> at = {3100.0, 0.06};
+  const auto evaluate = [&](const CalibrationRecord& r, int realisations, std::vector<double>* res,
+                            std::vector<double>* jac) {
+    FeatureOptions o = features_;
+    o.realisations = realisations;
+    std::string error;
+    ASSERT_TRUE(EvaluateRecord(r, truth_, o, at, res, jac, &error)) << error;
+  };
+  std::vector<double> r0, j0, r1, j1, r2, j2;
+  evaluate(rec, 1, &r0, &j0);
+  CalibrationRecord second = rec;
+  second.setup.seed += 0x9E3779B97F4A7C15ull;
+  evaluate(second, 1, &r1, &j1);
+  evaluate(rec, 2, &r2, &j2);
+  ASSERT_EQ(r2.size(), r0.size());
+  double differ = 0;
+  for (size_t i = 0; i < r0.size(); ++i) {
+    EXPECT_NEAR(r2[i], 0.5 * (r0[i] + r1[i]), 1e-9 * (1 + std::abs(r2[i]))) << i;
+    differ = std::max(differ, std::abs(r0[i] - r1[i]));
+  }
+  EXPECT_GT(differ, 1e-3);  // the two seeds are two realisations
+  for (size_t i = 0; i < j0.size(); ++i) {
+    EXPECT_NEAR(j2[i], 0.5 * (j0[i] + j1[i]), 1e-7 * (1 + std::abs(j2[i]))) << i;
+  }
+  // Without randomness R changes nothing.
+  CalibrationRecord fixed = record_;
+  fixed.setup.cage_speed_sd = 0.0;
+  fixed.setup.slip_jitter_rad = 0.0;
+  evaluate(fixed, 1, &r0, nullptr);
+  evaluate(fixed, 3, &r2, nullptr);
+  EXPECT_EQ(r0, r2);
+}
+
 TEST_F(TwinFixture, FitRecoversTheTruthFromThirtyPercentOff) {
   const std::vector<FreeParameter> start = ThirtyPercentOff();
   SolveOptions so = OneRun();

@@ -385,6 +385,24 @@ TEST(SimulatedFeaturesTest, DoubleAndJetPathsAgreeWithTheClosedFormAndItsDerivat
   EXPECT_NE(error.find("11999 samples, the measured 12000"), std::string::npos) << error;
 }
 
+// σ of a feature with R model realisations: s·√(1/S + 1/R) against s·√(1 + 1/S) for one, S the
+// measured segments. Catches: R ignored, or the measured mean's share s²/S dropped.
+TEST(MeasureFeaturesTest, SigmaCountsTheModelsRealisations) {
+  FeatureOptions o = Options(0);
+  MeasuredFeatures m1, m4;
+  std::string error;
+  ASSERT_TRUE(MeasureFeatures(Record({1.0, 1.2, 0.9}), 100.0, o, &m1, &error)) << error;
+  o.realisations = 4;
+  ASSERT_TRUE(MeasureFeatures(Record({1.0, 1.2, 0.9}), 100.0, o, &m4, &error)) << error;
+  ASSERT_GT(m1.line_sigma_db[0], 1.0);  // the gains spread the lines by dB, above the floor
+  EXPECT_NEAR(m4.line_sigma_db[0] / m1.line_sigma_db[0],
+              std::sqrt((1.0 / 3 + 1.0 / 4) / (1.0 + 1.0 / 3)), 1e-12);
+  EXPECT_EQ(m4.line_db, m1.line_db);
+  o.realisations = 0;
+  EXPECT_FALSE(o.IsValid(&error));
+  EXPECT_NE(error.find("model_realisations"), std::string::npos) << error;
+}
+
 // The spectrum feature's background (psd_background): with two bands over the carrier's
 // components (2650–3250 Hz: c_0, c_1, c_2; 3250–3850 Hz: c_3 … c_5) and band powers B_j, the
 // levels are 10 log10(B_j + b M) about their mean, M the measured segments' mean band power. So

@@ -96,6 +96,12 @@ void ReadSolveOptions(YamlMap& cal, CalibrationConfig* config, ConfigErrors& err
     }
   }
   cal.GetInRange("noise_floor_db", &f.floor_db, 0.0, 20.0, true, "dB", &errors, false);
+  cal.Get("model_realisations", &f.realisations, &errors, false);
+  if (f.realisations < 1 || f.realisations > 16) {
+    errors.Add(cal.Where("model_realisations") +
+               ": calibration.model_realisations must lie in [1, 16] (realisations of the model's "
+               "cage-speed wander and slip jitter averaged per evaluation)");
+  }
   cal.GetInRange("slip_tolerance", &f.slip_tolerance, 0.0, 0.1, true, "", &errors, false);
   std::string derivatives = "autodiff";
   cal.GetChoice("derivatives", {"autodiff", "central"}, &derivatives, &errors, false);

@@ -1,6 +1,8 @@
-# twin_131_path.yaml with the spectrum feature's background free (psd_background): the twin's
-# white noise (0.2 x RMS) sits in the measured bands and not in the model's, and without the
-# background the fit widened the modes (README, "Twins with the path"). The background's truth is
+# twin_131_path.yaml with the two causes of its damping bias removed (README, "Twins with the
+# path"): the spectrum feature's background is free (psd_background; the twin's white noise,
+# 0.2 x RMS, sits in the measured bands and not in the model's), and the model's features are the
+# mean of 3 realisations of its cage-speed wander (model_realisations), as the measured ones are a
+# mean over segments. The background's truth is
 # not a model value (the noise's share of each band is not known in advance): 0.01 is a
 # placeholder, and its coverage row is not a figure.
 model: ../runs/cwru_131_outer_007_path.yaml
@@ -12,6 +14,7 @@ calibration:
   shape_bands: 8
   psd_bands: 16
   psd_range_hz: [2000, 4400]
+  model_realisations: 3
   derivatives: autodiff
   starts: 4
   start_iterations: 3
