@@ -75,10 +75,11 @@ std::vector<MechanismShare> Mechanisms(const std::vector<FreeParameter>& free,
   return shares;
 }
 
-// The shares of `on` (physical values of the switched-on mechanisms) against `nominal`, and the
-// gap with every mechanism on; false with the failing point's message.
+// The shares of `on` (physical values of the switched-on mechanisms) against `nominal`, whose gap
+// is `nominal_gap` (the same for every draw: evaluated once), and the gap with every mechanism
+// on; false with the failing point's message.
 bool Shares(const GapFunction& gap, const std::vector<int>& group_of, int G, bool shapley,
-            const std::vector<double>& nominal, const std::vector<double>& on,
+            const std::vector<double>& nominal, double nominal_gap, const std::vector<double>& on,
             std::vector<double>* shares, double* full_gap, std::string* error) {
   const auto value = [&](unsigned mask, double* g) {
     std::vector<double> v = nominal;
@@ -89,8 +90,7 @@ bool Shares(const GapFunction& gap, const std::vector<int>& group_of, int G, boo
   };
   shares->assign(G, 0.0);
   if (!shapley) {
-    double before = 0;
-    if (!value(0u, &before)) return Fail(error, "the gap at the nominal values failed");
+    double before = nominal_gap;
     unsigned mask = 0;
     for (int g = 0; g < G; ++g) {
       mask |= 1u << g;
@@ -104,7 +104,8 @@ bool Shares(const GapFunction& gap, const std::vector<int>& group_of, int G, boo
   }
   const unsigned subsets = 1u << G;
   std::vector<double> v(subsets);
-  for (unsigned mask = 0; mask < subsets; ++mask) {
+  v[0] = nominal_gap;
+  for (unsigned mask = 1; mask < subsets; ++mask) {
     if (!value(mask, &v[mask])) {
       return Fail(error, "the gap failed with a subset of the mechanisms at their fitted values");
     }
@@ -144,7 +145,8 @@ bool AttributeGap(const GapFunction& gap, const std::vector<FreeParameter>& free
                      : "ordered (mechanisms switched on in the parameters' order)";
   if (!gap(nominal, &a.nominal_gap_db)) return Fail(error, "the gap at the nominal values failed");
   std::vector<double> shares;
-  if (!Shares(gap, group_of, G, shapley, nominal, fitted, &shares, &a.calibrated_gap_db, error)) {
+  if (!Shares(gap, group_of, G, shapley, nominal, a.nominal_gap_db, fitted, &shares,
+              &a.calibrated_gap_db, error)) {
     return false;
   }
   for (int g = 0; g < G; ++g) a.shares[g].share_db = shares[g];
@@ -177,8 +179,8 @@ bool AttributeGap(const GapFunction& gap, const std::vector<FreeParameter>& free
     std::vector<char> ok(options.draws, 0);
     ParallelFor(points.size(), options.threads, [&](size_t d) {
       std::string why;
-      ok[d] = Shares(gap, group_of, G, shapley, nominal, points[d], &draw_shares[d], &draw_gap[d],
-                     &why);
+      ok[d] = Shares(gap, group_of, G, shapley, nominal, a.nominal_gap_db, points[d],
+                     &draw_shares[d], &draw_gap[d], &why);
     });
     std::vector<double> sum(G + 1, 0.0), sum2(G + 1, 0.0);
     for (int d = 0; d < options.draws; ++d) {
