@@ -19,15 +19,18 @@
 //         fills a power spectrum but barely an SES line.
 //       - Noise: the measured SES floor under each line window (median of the neighbourhood) is
 //         added to the simulated, noise-free line power, so both sides read line + floor.
-//   * Residuals r = (feature_measured − feature_simulated)/σ, σ = max(s·√(1 + 1/S), floor_db)
+//   * Residuals r = (feature_measured − feature_simulated)/σ, σ = max(s·√(1/S + 1/R), floor_db)
 //     with s the segments' standard deviation and S their number: the measured mean has the
-//     error s/√S, and the simulated segment scatters as one measured segment does (s);
+//     error s/√S, and the mean of R simulated realisations (FeatureOptions::realisations, 1 by
+//     default) scatters as R measured segments do (s/√R);
 //     floor_db = 0.25 dB. Whitened so, 2·cost is χ² and the Ceres covariance is the parameters'
 //     covariance.
 //   * The simulation runs at the record's speed and rate for segment_s after the transient, with
 //     the run config's slip jitter and seed (fixed, so the cost is a deterministic function of
 //     the parameters; without jitter the model's spectrum is a pure line spectrum that no real
-//     record has). Its segment is one realisation, so σ includes its scatter (above).
+//     record has). Its segment is one realisation (or R, averaged, each with its own seed), so σ
+//     includes its scatter (above). A free psd_background adds a white background to the
+//     simulated spectrum bands (calibrate/features.h).
 //   * Several records are fitted jointly: one residual block per record on the one shared
 //     parameter block; Ceres evaluates the blocks on num_threads threads.
 //
@@ -38,9 +41,12 @@
 //
 // Solving: solver variables are scaled (calibrate/parameters.h) and bounded. Start: the
 // configured initial values, with the resonator frequency (when free) from a scan of the cost
-// over frequencies around the measured band; then a Latin-hypercube multi-start over the bounds
+// over frequencies around the measured band and each free path-mode frequency from a scan over
+// its bounds; then a Latin-hypercube multi-start over the bounds
 // (seeded, N starts, each a short Levenberg–Marquardt run, in parallel), and a full LM from the
-// best `refine` (the configured start among them). Every start's final cost is reported.
+// best `refine` (the configured start among them). Every start's final cost is reported. After
+// the analysis at the optimum, each record's gap is attributed to mechanisms
+// (calibrate/gap_attribution.h).
 #ifndef BEARINGCAL_CALIBRATE_CALIBRATION_H_
 #define BEARINGCAL_CALIBRATE_CALIBRATION_H_
 
