@@ -220,6 +220,28 @@ ModelParameters<double> ParameterValues(const ModelParameters<T>& p) {
   return v;
 }
 
+namespace {
+// A path mode at or above the output's Nyquist frequency is refused (one between the anti-alias
+// passband edge and Nyquist is filtered out of the signal but still shapes it below).
+template <typename T>
+bool PathModesBelowNyquist(const ModelSetup& setup, const ModelParameters<T>& params,
+                           const SimulationOptions& options, std::string* error) {
+  const double nyquist_hz = 0.5 * options.output_fs_hz;
+  for (int k = 0; k < setup.path_modes; ++k) {
+    const double f = ScalarValue(params.path_modes[k].frequency_hz);
+    if (!(f < nyquist_hz)) {
+      std::ostringstream m;
+      m << "path mode " << k + 1 << " at " << f << " Hz lies at or above the Nyquist frequency "
+        << nyquist_hz << " Hz of the " << options.output_fs_hz
+        << " Hz output; lower the mode or raise the output rate";
+      if (error) *error = m.str();
+      return false;
+    }
+  }
+  return true;
+}
+}  // namespace
+
 template <typename T>
 bool Simulate(const ModelSetup& setup, const ModelParameters<T>& params,
               const SimulationOptions& options, SimulationResult<T>* result, std::string* error) {
@@ -268,20 +290,7 @@ bool Simulate(const ModelSetup& setup, const ModelParameters<T>& params,
   // signal itself but still shapes the response below it (its stiffness line); one at or above
   // the output's Nyquist frequency is refused.
   const bool path = setup.sensor == SensorOutput::kTransferPath;
-  if (path) {
-    const double nyquist_hz = 0.5 * options.output_fs_hz;
-    for (int k = 0; k < setup.path_modes; ++k) {
-      const double f = ScalarValue(params.path_modes[k].frequency_hz);
-      if (!(f < nyquist_hz)) {
-        std::ostringstream m;
-        m << "path mode " << k + 1 << " at " << f << " Hz lies at or above the Nyquist frequency "
-          << nyquist_hz << " Hz of the " << options.output_fs_hz
-          << " Hz output; lower the mode or raise the output rate";
-        if (error) *error = m.str();
-        return false;
-      }
-    }
-  }
+  if (path && !PathModesBelowNyquist(setup, params, options, error)) return false;
   ModalPath<T> modal(params.path_modes.data(), path ? setup.path_modes : 0, t_out / mc);
   result->output_fs_hz = options.output_fs_hz;
   result->acceleration.reserve(samples);
@@ -338,6 +347,9 @@ bool Simulate(const ModelSetup& setup, const ModelParameters<T>& params,
           result->loaded_balls.push_back(forces.loaded_balls);
           result->contact_force_time_s.push_back(t - t_first);
         }
+        if (s % push_every == 0 && path && options.record_path_force) {
+          result->path_force_n.push_back(ScalarValue(forces.fy));
+        }
         if (s % push_every == 0 &&
             decimator.Push(path ? modal.Push(forces.fy) : dyn.SensorAcceleration(k1))) {
           result->acceleration.push_back(decimator.output());
@@ -378,6 +390,7 @@ bool Simulate(const ModelSetup& setup, const ModelParameters<T>& params,
           result->contact_force_time_s.push_back(tt - t_first);
         }
         ++n_out;
+        if (path && options.record_path_force) result->path_force_n.push_back(forces.fy);
         if (decimator.Push(path ? modal.Push(forces.fy) : dyn.SensorAcceleration(d))) {
           result->acceleration.push_back(decimator.output());
           if (!diverged && !ValidState(xs, limit)) {
@@ -412,6 +425,54 @@ bool Simulate(const ModelSetup& setup, const ModelParameters<T>& params,
   return true;
 }
 
+template <typename T>
+bool ReplayPath(const SimulationResult<double>& bearing, const ModelSetup& setup,
+                const ModelParameters<T>& params, const SimulationOptions& options,
+                SimulationResult<T>* result, std::string* error) {
+  const auto fail = [&](const std::string& m) {
+    if (error) *error = m;
+    return false;
+  };
+  if (setup.sensor != SensorOutput::kTransferPath) {
+    return fail("internal: ReplayPath needs the transfer-path sensor");
+  }
+  const int mc = bearing.step.coarse_steps_per_sample;
+  if (mc < 2 || bearing.path_force_n.empty()) {
+    return fail("internal: ReplayPath needs a path simulation run with record_path_force");
+  }
+  if (!params.IsValid(error)) return false;
+  if (!PathModesBelowNyquist(setup, params, options, error)) return false;
+  const double t_out = 1.0 / options.output_fs_hz;
+  const long transient_samples = static_cast<long>(std::ceil(options.transient_s / t_out - 1e-9));
+  const long samples = static_cast<long>(std::llround(options.duration_s * options.output_fs_hz));
+  *result = SimulationResult<T>();
+  result->output_fs_hz = options.output_fs_hz;
+  result->step = bearing.step;
+  FirDecimator<T> decimator(DesignAntiAliasFilter(mc, options.antialias_passband_fraction,
+                                                  options.antialias_attenuation_db),
+                            mc, transient_samples * mc);
+  ModalPath<T> modal(params.path_modes.data(), setup.path_modes, t_out / mc);
+  result->acceleration.reserve(samples);
+  for (double f : bearing.path_force_n) {
+    if (decimator.Push(modal.Push(T(f)))) result->acceleration.push_back(decimator.output());
+  }
+  if (static_cast<long>(result->acceleration.size()) != samples) {
+    return fail("internal: the replayed path produced " +
+                std::to_string(result->acceleration.size()) + " samples, not " +
+                std::to_string(samples) + " (a bearing run with other options?)");
+  }
+  for (const T& a : result->acceleration) {
+    if (!std::isfinite(ScalarValue(a))) return fail("the transfer path's signal is not finite");
+  }
+  return true;
+}
+
+template bool ReplayPath<double>(const SimulationResult<double>&, const ModelSetup&,
+                                 const ModelParameters<double>&, const SimulationOptions&,
+                                 SimulationResult<double>*, std::string*);
+template bool ReplayPath<Jet>(const SimulationResult<double>&, const ModelSetup&,
+                              const ModelParameters<Jet>&, const SimulationOptions&,
+                              SimulationResult<Jet>*, std::string*);
 template ModelParameters<double> ParameterValues<double>(const ModelParameters<double>&);
 template ModelParameters<double> ParameterValues<Jet>(const ModelParameters<Jet>&);
 template bool Simulate<double>(const ModelSetup&, const ModelParameters<double>&,

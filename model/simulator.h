@@ -59,6 +59,9 @@ struct SimulationOptions {
   double antialias_attenuation_db = 70.0;
   // Keep the bearing force −f_y and the number of loaded balls at every step after the transient.
   bool record_contact_force = false;
+  // Keep the bearing force f_y at every point it drives the transfer path (the filter grid), for
+  // ReplayPath: a path-only calibration then integrates the bearing once.
+  bool record_path_force = false;
 
   bool IsValid(std::string* error) const;
 };
@@ -93,6 +96,8 @@ struct SimulationResult {
   std::vector<double> contact_force_n;
   std::vector<int> loaded_balls;
   std::vector<double> contact_force_time_s;
+  // record_path_force (a transfer-path sensor): f_y, N, at each push onto the path, in order.
+  std::vector<double> path_force_n;
   long rhs_evaluations = 0;
   long integration_steps = 0;
 };
@@ -100,6 +105,19 @@ struct SimulationResult {
 template <typename T>
 bool Simulate(const ModelSetup& setup, const ModelParameters<T>& params,
               const SimulationOptions& options, SimulationResult<T>* result, std::string* error);
+
+// The transfer path's signal for `params`' path modes, driven by the bearing force of an earlier
+// simulation (`bearing`, run with record_path_force and the same setup, options and non-path
+// parameters), filtered and decimated as Simulate does. The path is one-way (model/transfer_path.h):
+// the bearing's motion does not depend on the path modes, so this is Simulate's signal without
+// the bearing's integration, to the bit in double; with Jet path modes it carries their exact
+// derivatives. result->acceleration, output_fs_hz and step are set (prepared and the counts are
+// not). False with a message for a setup without the path, a bearing run without its recorded
+// force, invalid path modes or a mode at or above Nyquist.
+template <typename T>
+bool ReplayPath(const SimulationResult<double>& bearing, const ModelSetup& setup,
+                const ModelParameters<T>& params, const SimulationOptions& options,
+                SimulationResult<T>* result, std::string* error);
 
 // The value parts of a parameter set.
 template <typename T>
@@ -113,6 +131,12 @@ extern template bool Simulate<Jet>(const ModelSetup&,
                                                      const SimulationOptions&,
                                                      SimulationResult<Jet>*,
                                                      std::string*);
+extern template bool ReplayPath<double>(const SimulationResult<double>&, const ModelSetup&,
+                                        const ModelParameters<double>&, const SimulationOptions&,
+                                        SimulationResult<double>*, std::string*);
+extern template bool ReplayPath<Jet>(const SimulationResult<double>&, const ModelSetup&,
+                                     const ModelParameters<Jet>&, const SimulationOptions&,
+                                     SimulationResult<Jet>*, std::string*);
 
 }  // namespace bearingcal
 

@@ -295,6 +295,81 @@ TEST(TransferPathTest, SimulatorWithThePathSensorRingsAtTheMode) {
       << error;
 }
 
+// ReplayPath: the path driven by a recorded bearing force is the simulator's path signal, to the
+// bit in double (the same pushes through the same filter), for other path modes than the
+// recording's (the bearing does not see the path), and with Jet modes its derivatives are those
+// of the full Jet simulation. Catches: a force recorded at other points than the pushes (every
+// step instead of every filter-grid point), a decimator with another first centre, a replay that
+// ignores the modes, a path that acts back on the bearing.
+TEST(TransferPathTest, ReplayedPathIsTheSimulatorsSignal) {
+  RunConfig run;
+  std::string error;
+  ASSERT_TRUE(LoadRunConfig(SourceDir() + "/configs/runs/cwru_131_outer_007.yaml", &run, &error))
+      << error;
+  run.setup.sensor = SensorOutput::kTransferPath;
+  run.setup.path_modes = 2;
+  run.params.path_modes[0] = {2900.0, 0.01, 3.0};
+  run.params.path_modes[1] = {3500.0, 0.02, 5.0, -1};
+  run.simulation.duration_s = 0.25;
+  SimulationOptions recorded = run.simulation;
+  recorded.record_path_force = true;
+  SimulationResult<double> bearing;
+  ASSERT_TRUE(Simulate(run.setup, run.params, recorded, &bearing, &error)) << error;
+  ASSERT_GT(bearing.path_force_n.size(), bearing.acceleration.size());
+  // Other modes than the recording's: the replay against a full simulation with them.
+  ModelParameters<double> other = run.params;
+  other.path_modes[0] = {2700.0, 0.005, 1.5};
+  other.path_modes[1].modal_mass_kg = 9.0;
+  SimulationResult<double> full, replayed;
+  ASSERT_TRUE(Simulate(run.setup, other, run.simulation, &full, &error)) << error;
+  ASSERT_TRUE(ReplayPath(bearing, run.setup, other, run.simulation, &replayed, &error)) << error;
+  ASSERT_EQ(replayed.acceleration.size(), full.acceleration.size());
+  EXPECT_EQ(replayed.acceleration, full.acceleration);
+  EXPECT_EQ(replayed.output_fs_hz, full.output_fs_hz);
+  // Jet: mode 1's frequency and mode 2's mass carry derivatives.
+  ModelParameters<Jet> jp = other.Cast<Jet>();
+  jp.path_modes[0].frequency_hz.v[0] = 1.0;
+  jp.path_modes[1].modal_mass_kg.v[1] = 1.0;
+  SimulationResult<Jet> jfull, jreplayed;
+  ASSERT_TRUE(Simulate(run.setup, jp, run.simulation, &jfull, &error)) << error;
+  ASSERT_TRUE(ReplayPath(bearing, run.setup, jp, run.simulation, &jreplayed, &error)) << error;
+  ASSERT_EQ(jreplayed.acceleration.size(), jfull.acceleration.size());
+  // The full Jet run integrates the bearing in Jet arithmetic, which rounds differently from the
+  // double run the replay's force comes from: agreement to 1e-9 of the signal's scale.
+  double scale = 0, scale0 = 0, scale1 = 0;
+  for (const Jet& a : jfull.acceleration) {
+    scale = std::max(scale, std::abs(a.a));
+    scale0 = std::max(scale0, std::abs(a.v[0]));
+    scale1 = std::max(scale1, std::abs(a.v[1]));
+  }
+  ASSERT_GT(scale0, 0.0);
+  ASSERT_GT(scale1, 0.0);
+  for (size_t n = 0; n < jfull.acceleration.size(); ++n) {
+    ASSERT_NEAR(jreplayed.acceleration[n].a, jfull.acceleration[n].a, 1e-9 * scale) << n;
+    ASSERT_NEAR(jreplayed.acceleration[n].v[0], jfull.acceleration[n].v[0], 1e-9 * scale0) << n;
+    ASSERT_NEAR(jreplayed.acceleration[n].v[1], jfull.acceleration[n].v[1], 1e-9 * scale1) << n;
+  }
+  // What it refuses, with the reason.
+  other.path_modes[0].frequency_hz = 6000.0;
+  EXPECT_FALSE(ReplayPath(bearing, run.setup, other, run.simulation, &replayed, &error));
+  EXPECT_NE(error.find("path mode 1 at 6000 Hz lies at or above the Nyquist"), std::string::npos)
+      << error;
+  other.path_modes[0].frequency_hz = 2700.0;
+  other.path_modes[0].damping_ratio = 1.5;
+  EXPECT_FALSE(ReplayPath(bearing, run.setup, other, run.simulation, &replayed, &error));
+  EXPECT_NE(error.find("path mode 1 damping ratio 1.5 must lie in (0, 1)"), std::string::npos)
+      << error;
+  other.path_modes[0].damping_ratio = 0.005;
+  SimulationResult<double> unrecorded;
+  ASSERT_TRUE(Simulate(run.setup, run.params, run.simulation, &unrecorded, &error)) << error;
+  EXPECT_FALSE(ReplayPath(unrecorded, run.setup, other, run.simulation, &replayed, &error));
+  EXPECT_NE(error.find("record_path_force"), std::string::npos) << error;
+  SimulationOptions longer = run.simulation;
+  longer.duration_s = 0.5;
+  EXPECT_FALSE(ReplayPath(bearing, run.setup, other, longer, &replayed, &error));
+  EXPECT_NE(error.find("samples"), std::string::npos) << error;
+}
+
 TEST(TransferPathTest, RunConfigPathSection) {
   const std::string dir = ::testing::TempDir();
   const auto load = [&](const std::string& sensor, RunConfig* run) {
