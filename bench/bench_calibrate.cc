@@ -5,11 +5,20 @@
 //
 //   ./build/bench/bench_calibrate --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 //   ./build/bench/bench_calibrate --benchmark_filter=WholeFit --benchmark_repetitions=3
+//
+// BM_PathJob: the whole calibration job as `bearingcal calibrate` runs it (the cage-speed grid,
+// scans, multi-start, refine, covariance, the gap attribution), without reading and writing:
+// config:0 calibrate_131_path.yaml (one record), config:1 calibrate_130_133_path.yaml (the joint
+// four); memo:0 without SolveOptions::evaluation_memo (the before of the same run).
+// Its stage counters are the seconds of the grid's best point's stages.
+//   ./build/bench/bench_calibrate --benchmark_filter=PathJob --benchmark_repetitions=5
+#include <algorithm>
 #include <cstdlib>
 #include <string>
 #include <vector>
 
 #include "workflows/calibration_config.h"
+#include "workflows/calibration_job.h"
 #include "benchmark/benchmark.h"
 #include "calibrate/calibration.h"
 #include "model/scalar.h"
@@ -107,6 +116,41 @@ void BM_WholeFit(benchmark::State& state) {
   state.counters["gap_db"] = result.records.empty() ? 0.0 : result.records[0].gap_rms_calibrated_db;
 }
 BENCHMARK(BM_WholeFit)->Iterations(1)->Unit(benchmark::kSecond);
+
+void BM_PathJob(benchmark::State& state) {
+  static const char* kConfigs[] = {"calibrate_131_path.yaml", "calibrate_130_133_path.yaml"};
+  const bool memo = state.range(1) != 0;
+  const std::string path = std::string(BEARINGCAL_SOURCE_DIR) + "/configs/calibrations/" +
+                           kConfigs[state.range(0)];
+  CalibrationConfig config;
+  std::string error;
+  if (!LoadCalibrationConfig(path, &config, &error)) return state.SkipWithError(error.c_str());
+  config.solve.evaluation_memo = memo;
+  JobFailure failure;
+  CalibrationJob prepared;
+  if (!PrepareCalibrationJob(config, {}, &prepared, &failure)) {
+    return state.SkipWithError(failure.message.c_str());
+  }
+  CalibrationJob job;
+  for (auto _ : state) {
+    job = prepared;
+    if (!RunCalibrationJob(&job, nullptr, &failure)) {
+      return state.SkipWithError(failure.message.c_str());
+    }
+  }
+  state.counters["records"] = static_cast<double>(job.records.size());
+  state.counters["grid_points"] = static_cast<double>(job.jitter_profile.size());
+  state.counters["jacobians"] = job.result.jacobian_evaluations;
+  for (const auto& [name, s] : job.result.stage_wall_s) state.counters[name + "_s"] = s;
+  double gap = 0;
+  for (const RecordFit& f : job.result.records) gap = std::max(gap, f.gap_rms_calibrated_db);
+  state.counters["max_gap_db"] = gap;
+}
+BENCHMARK(BM_PathJob)
+    ->ArgNames({"config", "memo"})
+    ->ArgsProduct({{0, 1}, {1, 0}})
+    ->Iterations(1)
+    ->Unit(benchmark::kSecond);
 
 }  // namespace
 }  // namespace bearingcal

@@ -2,6 +2,7 @@
 #include "calibrate/calibration.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -73,6 +74,7 @@ class RecordEvaluator {
     // Realisations differ only where the model draws random numbers.
     const bool random = record.setup.cage_speed_sd != 0.0 || record.setup.slip_jitter_rad != 0.0;
     realisations_ = random ? std::max(1, features.realisations) : 1;
+    RecordBearingForces();
     const MeasuredFeatures& m = record.features;
     measured_ = m.line_db;
     measured_.insert(measured_.end(), m.shape_db.begin(), m.shape_db.end());
@@ -93,7 +95,7 @@ class RecordEvaluator {
     double gain = 1.0;
     ApplyParameters(free_, values, record_.base, record_.contact_stiffness_base, &p, &gain);
     SimulationResult<double> sim;
-    if (!Simulate(Realisation(realisation), p, record_.simulation, &sim, error)) return false;
+    if (!Run(realisation, p, &sim, error)) return false;
     for (double& a : sim.acceleration) a *= gain;
     *acceleration = std::move(sim.acceleration);
     return true;
@@ -157,6 +159,7 @@ class RecordEvaluator {
       for (int r = 0; r < m; ++r) residuals[r] = (measured_[r] - f[r]) / sigma_[r];
       return true;
     }
+    ++jacobians_computed_;
     for (int first = 0; first < n; first += kJetWidth) {
       std::vector<Jet> jv(n);
       for (int i = 0; i < n; ++i) {
@@ -172,7 +175,7 @@ class RecordEvaluator {
       std::vector<Jet> f;
       for (int rz = 0; rz < realisations_; ++rz) {
         SimulationResult<Jet> sim;
-        if (!Simulate(Realisation(rz), p, record_.simulation, &sim, error)) return false;
+        if (!Run(rz, p, &sim, error)) return false;
         for (Jet& a : sim.acceleration) a *= gain;
         std::vector<Jet> fr;
         if (!SimulatedFeatures(sim.acceleration, record_.features, features_, fault_hz_, &fr,
@@ -198,6 +201,8 @@ class RecordEvaluator {
 
   const std::vector<double>& sigma() const { return sigma_; }
   const std::vector<double>& measured() const { return measured_; }
+  // Jacobians this record's model has computed (every thread, every solve).
+  long jacobians_computed() const { return jacobians_computed_.load(); }
 
  private:
   const CalibrationRecord& record_;
@@ -209,6 +214,57 @@ class RecordEvaluator {
   std::vector<double> measured_, sigma_;
   int background_ = -1;  // index of psd_background among the free parameters, if free
   int realisations_ = 1;  // FeatureOptions::realisations where the model is random, else 1
+  mutable std::atomic<long> jacobians_computed_{0};
+
+  // Where only the transfer path (and the gain or the spectrum's background) is free, the bearing
+  // is the same at every evaluation (the path is one-way: model/transfer_path.h): it is integrated
+  // here, once per realisation in double, and each evaluation replays its force through the path
+  // (ReplayPath) in its own scalar type. The signals are a full simulation's, to the bit in
+  // double; in Jet the value parts differ from a Jet integration of the bearing by its rounding
+  // (~1e-12 of the signal) and the derivatives are the path's exact ones (every other parameter
+  // is constant, so the bearing's carry none).
+  std::vector<SimulationResult<double>> bearing_;  // per realisation; empty: simulate in full
+
+  static bool BearingIndependent(ParameterId id) {
+    int mode, quantity;
+    return PathModeParameter(id, &mode, &quantity) || id == ParameterId::kSensorGain ||
+           id == ParameterId::kPsdBackground;
+  }
+
+  void RecordBearingForces() {
+    if (record_.setup.sensor != SensorOutput::kTransferPath) return;
+    for (const FreeParameter& f : free_) {
+      if (!BearingIndependent(f.id)) return;
+    }
+    std::vector<double> values;
+    for (const FreeParameter& f : free_) values.push_back(f.initial);
+    ModelParameters<double> p;
+    double gain = 1.0;
+    ApplyParameters(free_, values.data(), record_.base, record_.contact_stiffness_base, &p, &gain);
+    SimulationOptions o = record_.simulation;
+    o.record_path_force = true;
+    bearing_.resize(realisations_);
+    for (int r = 0; r < realisations_; ++r) {
+      std::string ignored;
+      if (!Simulate(Realisation(r), p, o, &bearing_[r], &ignored)) {
+        // Then every evaluation simulates in full and fails with its own message.
+        bearing_.clear();
+        return;
+      }
+      bearing_[r].acceleration = {};
+    }
+  }
+
+  // The model's signal for realisation r: the path replayed on the recorded bearing, or a full
+  // simulation.
+  template <typename T>
+  bool Run(int r, const ModelParameters<T>& p, SimulationResult<T>* sim,
+           std::string* error) const {
+    if (!bearing_.empty()) {
+      return ReplayPath(bearing_[r], Realisation(r), p, record_.simulation, sim, error);
+    }
+    return Simulate(Realisation(r), p, record_.simulation, sim, error);
+  }
 
   // The record's setup with realisation r's seed (r = 0: the config's).
   ModelSetup Realisation(int r) const {
@@ -218,22 +274,57 @@ class RecordEvaluator {
   }
 };
 
-// Analytic (autodiff) cost of one record.
+// Analytic (autodiff) cost of one record, with a one-point memo of its last success.
+// With bounds, Ceres' trust-region loop evaluates each accepted point three times: the projected
+// line search's first trial (residuals and Jacobian at x + δ), the candidate's cost (residuals at
+// the same point) and the accepted step's derivatives (both again). The memo answers the second
+// and third from the first: a Jacobian is computed once per point. The model is deterministic in
+// z, so the answers are the ones a new evaluation would give, to the bit. One Solve owns its
+// RecordCost and Ceres evaluates a residual block on one thread at a time, so the memo needs no
+// lock.
 class RecordCost final : public ceres::CostFunction {
  public:
-  explicit RecordCost(std::shared_ptr<const RecordEvaluator> e) : e_(std::move(e)) {
+  explicit RecordCost(std::shared_ptr<const RecordEvaluator> e, bool memo = true)
+      : e_(std::move(e)), memo_(memo) {
     set_num_residuals(e_->num_residuals());
     mutable_parameter_block_sizes()->push_back(e_->num_parameters());
   }
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override {
+    if (!memo_) {
+      std::string error;
+      return e_->Evaluate(parameters[0], residuals,
+                          jacobians != nullptr ? jacobians[0] : nullptr, &error);
+    }
+    const int n = e_->num_parameters(), m = e_->num_residuals();
+    const double* z = parameters[0];
+    double* jacobian = jacobians != nullptr ? jacobians[0] : nullptr;
+    const bool same = memo_ok_ && std::equal(z, z + n, memo_z_.begin());
+    if (same && (jacobian == nullptr || memo_has_jacobian_)) {
+      std::copy(memo_residuals_.begin(), memo_residuals_.end(), residuals);
+      if (jacobian != nullptr) std::copy(memo_jacobian_.begin(), memo_jacobian_.end(), jacobian);
+      ++memo_hits_;
+      return true;
+    }
     std::string error;
-    return e_->Evaluate(parameters[0], residuals,
-                        jacobians != nullptr ? jacobians[0] : nullptr, &error);
+    memo_ok_ = false;
+    if (!e_->Evaluate(z, residuals, jacobian, &error)) return false;
+    memo_z_.assign(z, z + n);
+    memo_residuals_.assign(residuals, residuals + m);
+    memo_has_jacobian_ = jacobian != nullptr;
+    if (memo_has_jacobian_) memo_jacobian_.assign(jacobian, jacobian + static_cast<size_t>(m) * n);
+    memo_ok_ = true;
+    return true;
   }
+  // Evaluations answered from the memo (for tests).
+  int memo_hits() const { return memo_hits_; }
 
  private:
   std::shared_ptr<const RecordEvaluator> e_;
+  bool memo_;
+  mutable bool memo_ok_ = false, memo_has_jacobian_ = false;
+  mutable std::vector<double> memo_z_, memo_residuals_, memo_jacobian_;
+  mutable int memo_hits_ = 0;
 };
 
 // The priors of the free parameters that have one: residual k is (z_i − z_prior,i)/σ_z,i.
@@ -303,7 +394,7 @@ class Problem {
     for (const auto& e : evaluators_) {
       ceres::CostFunction* cost;
       if (options_.autodiff) {
-        cost = new RecordCost(e);
+        cost = new RecordCost(e, options_.evaluation_memo);
       } else {
         ceres::NumericDiffOptions nd;
         nd.relative_step_size = 1e-4;
@@ -992,19 +1083,33 @@ bool Calibrate(const std::vector<CalibrationRecord>& records,
   const Problem problem(records, free, features, options);
   CalibrationResult out;
 
+  auto lap = std::chrono::steady_clock::now();
+  auto stage = [&](const char* name) {
+    const auto now = std::chrono::steady_clock::now();
+    out.stage_wall_s.emplace_back(name, std::chrono::duration<double>(now - lap).count());
+    lap = now;
+  };
   std::vector<double> z0(n);
   for (int i = 0; i < n; ++i) z0[i] = free[i].ToSolver(free[i].initial);
   CHECK_EQ(problem.evaluators().size(), records.size());
   if (!CheckStart(problem, records, z0, &out.cost_initial, error)) return false;
+  stage("start");
   ScanFrequencyStarts(problem, records, free, options, &z0, &out);
+  stage("frequency_scan");
   const std::vector<std::vector<double>> starts = LatinHypercubeStarts(free, options);
   const std::vector<std::vector<double>> seeds =
       MultiStart(problem, free, starts, z0, options, &out);
   CHECK(!seeds.empty());  // z0 is always the first seed
+  stage("multi_start");
   const Fit best = Refine(problem, seeds, options, &out);
   CHECK_EQ(best.z.size(), free.size());
+  stage("refine");
   AnalyzeOptimum(problem, free, best.z, z0, options, &out);
-  if (options.bootstrap > 0) SegmentBootstrap(records, free, features, options, best.z, &out);
+  stage("covariance");
+  if (options.bootstrap > 0) {
+    SegmentBootstrap(records, free, features, options, best.z, &out);
+    stage("bootstrap");
+  }
   for (const std::string& name : options.profile) {
     for (int i = 0; i < n; ++i) {
       if (free[i].name == name) {
@@ -1013,14 +1118,18 @@ bool Calibrate(const std::vector<CalibrationRecord>& records,
       }
     }
   }
+  if (!options.profile.empty()) stage("profiles");
   // The amplitude gap per record, before (config values) and after.
   std::vector<double> fitted(n);
   for (int i = 0; i < n; ++i) fitted[i] = out.parameters[i].value;
   for (const CalibrationRecord& record : records) {
     out.records.push_back(EvaluateFit(record, free, features, fitted));
   }
+  stage("record_fits");
   AttributeGaps(records, free, features, options, fitted, &out);
+  stage("gap_attribution");
   CollectWarnings(problem, records, &out);
+  for (const auto& e : problem.evaluators()) out.model_jacobians += e->jacobians_computed();
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   *result = std::move(out);
   return true;

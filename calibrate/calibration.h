@@ -122,6 +122,11 @@ struct SolveOptions {
   // Jacobian evaluation). Ceres' default is 20; on CWRU 131 with six free parameters 2 reaches
   // the same optimum (cost 3534 vs 3531) with 57 instead of 94 Jacobians, while 1 stops early.
   int line_search_iterations = 2;
+  // Each residual block remembers its last successful evaluation, so that the point Ceres
+  // evaluates three times per iteration (line search, candidate cost, accepted step) costs one
+  // Jacobian. false: every request re-evaluates (for the benchmarks' before/after; the results
+  // agree to rounding, ~1e-14 relative, as the Jet and double evaluations round differently).
+  bool evaluation_memo = true;
   // Fault injection, for tests: the simulated features are NaN at the physical values (of the
   // free parameters, in order) where it returns true, as a model that breaks down there would
   // give. Such evaluations fail like any other (see CalibrationResult::failed_evaluations).
@@ -194,10 +199,16 @@ struct CalibrationResult {
   std::string termination;
   bool converged = false;
   int iterations = 0;
-  int residual_evaluations = 0, jacobian_evaluations = 0;
+  int residual_evaluations = 0, jacobian_evaluations = 0;  // Ceres' requests, best full run
+  // Jacobians the model computed over the whole calibration (every stage, record and thread;
+  // the memo of SolveOptions::evaluation_memo answers the repeated requests without one).
+  long model_jacobians = 0;
   double cost_initial = 0, cost_final = 0;
   int num_residuals = 0;
   double wall_s = 0;
+  // Wall time of each stage that ran, in order (start check, frequency scan, multi-start,
+  // refine, covariance, bootstrap, profiles, record fits, gap attribution): where a user waits.
+  std::vector<std::pair<std::string, double>> stage_wall_s;
   // Flags, χ², the covariance (covariance_ok, its message, the correlations) and the
   // identifiability (uncertainty.h): the one covariance state of the fit.
   UncertaintyReport uncertainty;

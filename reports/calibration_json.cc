@@ -197,6 +197,7 @@ json CalibrationReportJson(const CalibrationConfig& config,
         {"iterations", r.iterations},
         {"residual_evaluations", r.residual_evaluations},
         {"jacobian_evaluations", r.jacobian_evaluations},
+        {"model_jacobians", r.model_jacobians},
         {"cost_initial", r.cost_initial},
         {"cost_final", r.cost_final},
         {"num_residuals", r.num_residuals},
@@ -204,6 +205,11 @@ json CalibrationReportJson(const CalibrationConfig& config,
         {"derivatives", config.solve.autodiff ? "autodiff" : "central"},
         {"seed", config.solve.seed},
         {"wall_s", r.wall_s},
+        {"stage_wall_s", [&] {
+           json o = json::object();
+           for (const auto& [name, s] : r.stage_wall_s) o[name] = s;
+           return o;
+         }()},
         {"failed_evaluations", r.failed_evaluations},
         {"failure_messages", r.failure_messages},
         {"trace", r.trace}}},

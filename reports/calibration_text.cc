@@ -20,8 +20,17 @@ std::string CalibrationResultText(const CalibrationResult& r) {
   std::ostringstream out;
   out << "fit: " << r.termination << " after " << r.iterations << " iterations ("
       << r.residual_evaluations << " residual, " << r.jacobian_evaluations
-      << " Jacobian evaluations), cost " << Fmt(r.cost_initial) << " -> " << Fmt(r.cost_final)
-      << ", " << Fmt(r.wall_s, 3) << " s\n\n";
+      << " Jacobian evaluations; " << r.model_jacobians << " model Jacobians in all), cost " << Fmt(r.cost_initial) << " -> " << Fmt(r.cost_final)
+      << ", " << Fmt(r.wall_s, 3) << " s\n";
+  if (!r.stage_wall_s.empty()) {
+    out << "  time by stage:";
+    for (size_t k = 0; k < r.stage_wall_s.size(); ++k) {
+      out << (k ? ", " : " ") << r.stage_wall_s[k].first << " " << Fmt(r.stage_wall_s[k].second, 2)
+          << " s";
+    }
+    out << "\n";
+  }
+  out << "\n";
   out << "  parameter                      value        std error    95 % interval\n";
   for (const ParameterEstimate& e : r.parameters) {
     char line[256];

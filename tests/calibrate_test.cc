@@ -383,6 +383,94 @@ TEST_F(TwinFixture, TheSameFitTwiceIsBitIdenticalWhateverTheThreads) {
   }
 }
 
+// SolveOptions::evaluation_memo: a residual block answers the repeated requests for its last
+// point (Ceres' line search, candidate cost and accepted step all ask for it) from memory. The
+// fit must be the one without the memo, to rounding (the Jet and double paths round
+// differently, ~1e-14), with fewer Jacobians computed. Catches: a memo that ignores z (a stale
+// answer moves the fit far), one that answers a Jacobian request from a residual-only
+// evaluation (the fit without derivatives stalls), and a memo that saves nothing.
+TEST_F(TwinFixture, TheEvaluationMemoSavesJacobiansAndChangesNoResult) {
+  SolveOptions so = OneRun();
+  so.max_iterations = 8;
+  CalibrationResult with, without;
+  std::string error;
+  ASSERT_TRUE(Calibrate({record_}, ThirtyPercentOff(), features_, so, &with, &error)) << error;
+  so.evaluation_memo = false;
+  ASSERT_TRUE(Calibrate({record_}, ThirtyPercentOff(), features_, so, &without, &error)) << error;
+  EXPECT_EQ(with.iterations, without.iterations);
+  EXPECT_EQ(with.jacobian_evaluations, without.jacobian_evaluations);  // Ceres asks as often
+  EXPECT_NEAR(with.cost_final, without.cost_final, 1e-10 * without.cost_final);
+  ASSERT_EQ(with.parameters.size(), without.parameters.size());
+  for (size_t i = 0; i < with.parameters.size(); ++i) {
+    EXPECT_NEAR(with.parameters[i].value, without.parameters[i].value,
+                1e-9 * std::abs(without.parameters[i].value))
+        << with.parameters[i].spec.name;
+    EXPECT_NEAR(with.parameters[i].std_error, without.parameters[i].std_error,
+                1e-7 * without.parameters[i].std_error);
+  }
+  // Without the memo an accepted step costs two Jacobians (line search, then the step), with it
+  // one; a rejected step one either way. This fit accepts 3 steps (measured: 7 vs 10).
+  EXPECT_GT(without.model_jacobians, 0);
+  EXPECT_LE(with.model_jacobians, without.model_jacobians - 3)
+      << with.model_jacobians << " vs " << without.model_jacobians;
+}
+
+// A calibration of the transfer path alone integrates the bearing once per record and replays
+// its force through the path at each evaluation (RecordEvaluator, model/simulator.h ReplayPath).
+// Its residuals and Jacobian must be a full simulation's: the same parameters with one bearing
+// parameter (the radial load, at its configured value) also free make every evaluation simulate
+// in full. Catches: a replay of another realisation's bearing (cage-speed wander is random), of a
+// bearing at the start's values instead of the record's, derivatives of the path lost in the
+// replay, and a free bearing parameter that does not switch the replay off (its column would be
+// zero).
+TEST(PathReplayTest, PathOnlyEvaluationsAreFullSimulations) {
+  RunConfig run;
+  std::string error;
+  ASSERT_TRUE(LoadRunConfig(Config("runs/cwru_131_outer_007_path.yaml"), &run, &error)) << error;
+  Recording rec;
+  ASSERT_TRUE(TwinRecording(run, 2.0, 11, 5, &rec, &error)) << error;
+  FeatureOptions features;
+  features.segment_s = 0.5;
+  features.psd_bands = 8;
+  features.psd_lo_hz = 2000.0;
+  features.psd_hi_hz = 4400.0;
+  features.realisations = 2;
+  CalibrationRecord record;
+  ASSERT_TRUE(PrepareRecord(rec, run.setup, run.params, run.simulation, features, &record,
+                            &error))
+      << error;
+  ASSERT_GT(record.setup.cage_speed_sd, 0.0);  // two realisations that differ
+  const std::vector<FreeParameter> path = {Free("path_mode1_frequency_hz", 2800, 2400, 3100),
+                                           Free("path_mode1_mass_kg", 5.0, 0.05, 200),
+                                           Free("path_mode2_damping_ratio", 0.01, 0.002, 0.2)};
+  std::vector<FreeParameter> full = path;
+  full.push_back(Free("radial_load", run.params.radial_load_n, 10, 3000));
+  // Away from the start: the bearing recorded at the start is the bearing here too.
+  const std::vector<double> at = {2750.0, 3.0, 0.02};
+  std::vector<double> at_full = at;
+  at_full.push_back(run.params.radial_load_n);
+  std::vector<double> r_path, j_path, r_full, j_full;
+  ASSERT_TRUE(EvaluateRecord(record, path, features, at, &r_path, &j_path, &error)) << error;
+  ASSERT_TRUE(EvaluateRecord(record, full, features, at_full, &r_full, &j_full, &error)) << error;
+  ASSERT_EQ(r_path.size(), r_full.size());
+  const size_t m = r_path.size(), n = path.size();
+  for (size_t i = 0; i < m; ++i) {
+    EXPECT_NEAR(r_path[i], r_full[i], 1e-8 * (1 + std::abs(r_full[i]))) << i;
+    for (size_t k = 0; k < n; ++k) {
+      EXPECT_NEAR(j_path[i * n + k], j_full[i * (n + 1) + k],
+                  1e-7 * (1 + std::abs(j_full[i * (n + 1) + k])))
+          << "residual " << i << ", " << path[k].name;
+    }
+  }
+  double load_column = 0;
+  for (size_t i = 0; i < m; ++i) load_column += std::abs(j_full[i * (n + 1) + n]);
+  EXPECT_GT(load_column, 1e-3);  // the load moves the bearing: the full run saw it
+  // The residual-only evaluation agrees with the value part of the Jacobian's.
+  std::vector<double> r_only;
+  ASSERT_TRUE(EvaluateRecord(record, path, features, at, &r_only, nullptr, &error)) << error;
+  for (size_t i = 0; i < m; ++i) EXPECT_NEAR(r_only[i], r_path[i], 1e-9 * (1 + std::abs(r_path[i])));
+}
+
 // model_realisations: the features are the mean over R realisations of the model's random
 // processes, realisation r with the seed + r·0x9E3779B97F4A7C15; residuals and Jacobian are then
 // the means of the single realisations' (σ is the record's either way). A model without
