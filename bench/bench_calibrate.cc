@@ -9,7 +9,8 @@
 // BM_PathJob: the whole calibration job as `bearingcal calibrate` runs it (the cage-speed grid,
 // scans, multi-start, refine, covariance, the gap attribution), without reading and writing:
 // config:0 calibrate_131_path.yaml (one record), config:1 calibrate_130_133_path.yaml (the joint
-// four); memo:0 without SolveOptions::evaluation_memo (the before of the same run).
+// four); memo:0 without SolveOptions::evaluation_memo, replay:0 without replay_bearing (the
+// befores of the same run).
 // Its stage counters are the seconds of the grid's best point's stages.
 //   ./build/bench/bench_calibrate --benchmark_filter=PathJob --benchmark_repetitions=5
 #include <algorithm>
@@ -120,12 +121,14 @@ BENCHMARK(BM_WholeFit)->Iterations(1)->Unit(benchmark::kSecond);
 void BM_PathJob(benchmark::State& state) {
   static const char* kConfigs[] = {"calibrate_131_path.yaml", "calibrate_130_133_path.yaml"};
   const bool memo = state.range(1) != 0;
+  const bool replay = state.range(2) != 0;
   const std::string path = std::string(BEARINGCAL_SOURCE_DIR) + "/configs/calibrations/" +
                            kConfigs[state.range(0)];
   CalibrationConfig config;
   std::string error;
   if (!LoadCalibrationConfig(path, &config, &error)) return state.SkipWithError(error.c_str());
   config.solve.evaluation_memo = memo;
+  config.solve.replay_bearing = replay;
   JobFailure failure;
   CalibrationJob prepared;
   if (!PrepareCalibrationJob(config, {}, &prepared, &failure)) {
@@ -147,8 +150,8 @@ void BM_PathJob(benchmark::State& state) {
   state.counters["max_gap_db"] = gap;
 }
 BENCHMARK(BM_PathJob)
-    ->ArgNames({"config", "memo"})
-    ->ArgsProduct({{0, 1}, {1, 0}})
+    ->ArgNames({"config", "memo", "replay"})
+    ->ArgsProduct({{0, 1}, {1, 0}, {1, 0}})
     ->Iterations(1)
     ->Unit(benchmark::kSecond);
 

@@ -64,7 +64,7 @@ class RecordEvaluator {
   RecordEvaluator(const CalibrationRecord& record, const std::vector<FreeParameter>& free,
                   const FeatureOptions& features,
                   std::function<bool(const std::vector<double>&)> inject_nan = nullptr,
-                  std::shared_ptr<EvaluationLog> log = nullptr)
+                  std::shared_ptr<EvaluationLog> log = nullptr, bool replay_bearing = true)
       : record_(record), free_(free), features_(features),
         fault_hz_(ModelFaultHz(record.setup, features.family)),
         inject_nan_(std::move(inject_nan)), log_(std::move(log)) {
@@ -74,7 +74,7 @@ class RecordEvaluator {
     // Realisations differ only where the model draws random numbers.
     const bool random = record.setup.cage_speed_sd != 0.0 || record.setup.slip_jitter_rad != 0.0;
     realisations_ = random ? std::max(1, features.realisations) : 1;
-    RecordBearingForces();
+    if (replay_bearing) RecordBearingForces();
     const MeasuredFeatures& m = record.features;
     measured_ = m.line_db;
     measured_.insert(measured_.end(), m.shape_db.begin(), m.shape_db.end());
@@ -380,7 +380,8 @@ class Problem {
       : free_(free), options_(options) {
     for (const CalibrationRecord& r : records) {
       evaluators_.push_back(
-          std::make_shared<RecordEvaluator>(r, free, features, options.inject_nan, log_));
+          std::make_shared<RecordEvaluator>(r, free, features, options.inject_nan, log_,
+                                            options.replay_bearing));
     }
   }
 
@@ -1080,15 +1081,16 @@ bool Calibrate(const std::vector<CalibrationRecord>& records,
   if (free.empty()) return Fail(error, "calibration: no free parameters");
   if (!CheckParameterSet(free, error)) return false;
   const int n = static_cast<int>(free.size());
+  auto lap = t0;
   const Problem problem(records, free, features, options);
   CalibrationResult out;
 
-  auto lap = std::chrono::steady_clock::now();
   auto stage = [&](const char* name) {
     const auto now = std::chrono::steady_clock::now();
     out.stage_wall_s.emplace_back(name, std::chrono::duration<double>(now - lap).count());
     lap = now;
   };
+  stage("prepare");  // the evaluators: a path-only fit integrates each record's bearing here
   std::vector<double> z0(n);
   for (int i = 0; i < n; ++i) z0[i] = free[i].ToSolver(free[i].initial);
   CHECK_EQ(problem.evaluators().size(), records.size());

@@ -127,6 +127,11 @@ struct SolveOptions {
   // Jacobian. false: every request re-evaluates (for the benchmarks' before/after; the results
   // agree to rounding, ~1e-14 relative, as the Jet and double evaluations round differently).
   bool evaluation_memo = true;
+  // Where only the transfer path (with the gain or the spectrum's background) is free, integrate
+  // the bearing once per record and realisation and replay its force through the path at each
+  // evaluation (the path is one-way). false: every evaluation integrates the bearing (for the
+  // benchmarks' before/after; the results agree to ~1e-11 relative).
+  bool replay_bearing = true;
   // Fault injection, for tests: the simulated features are NaN at the physical values (of the
   // free parameters, in order) where it returns true, as a model that breaks down there would
   // give. Such evaluations fail like any other (see CalibrationResult::failed_evaluations).
@@ -206,7 +211,7 @@ struct CalibrationResult {
   double cost_initial = 0, cost_final = 0;
   int num_residuals = 0;
   double wall_s = 0;
-  // Wall time of each stage that ran, in order (start check, frequency scan, multi-start,
+  // Wall time of each stage that ran, in order (prepare, start check, frequency scan, multi-start,
   // refine, covariance, bootstrap, profiles, record fits, gap attribution): where a user waits.
   std::vector<std::pair<std::string, double>> stage_wall_s;
   // Flags, χ², the covariance (covariance_ok, its message, the correlations) and the

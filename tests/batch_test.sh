@@ -187,14 +187,15 @@ set -e
 diff <(strip "$out/summary.csv") <(strip "$work/run2/summary.csv") || fail "--jobs=1 and --jobs=2 summaries differ"
 [[ "$(fitted "$out/twin1/report.json")" == "$(fitted "$work/run2/twin1/report.json")" ]] ||
   fail "--jobs=1 and --jobs=2 fitted numbers differ"
-# Every JSON output of every item, bit for bit, but for wall times and the output paths (which
-# name the out_dir): report.json, diagnosis.json, simulation.json.
+# Every JSON output of every item, bit for bit, but for wall times (wall_s, stage_wall_s) and the
+# output paths (which name the out_dir): report.json, diagnosis.json, simulation.json.
 "$py" - "$out" "$work/run2" <<'PY' || fail "--jobs=1 and --jobs=2 outputs differ"
 import json, os, sys
 a, b = sys.argv[1], sys.argv[2]
 def clean(x):
     if isinstance(x, dict):
-        return {k: clean(v) for k, v in x.items() if k not in ("wall_s", "output")}
+        return {k: clean(v) for k, v in x.items()
+                if k not in ("wall_s", "output") and not k.endswith("_wall_s")}
     if isinstance(x, list):
         return [clean(v) for v in x]
     return x
