@@ -4,10 +4,11 @@
 # every record's gap, nominal -> each mechanism's share (docs/model.md §12.6) -> calibrated or
 # predicted, with the fit's reduced chi2, convergence and the parameters at a bound.
 # Usage: scripts/validation_matrix.sh [CONFIG ...]
-#   (default: the shipped path configs of the matrix: 130-133 with 234 predicted, 130+132 with
-#   131+133 predicted, 105+106, 294+295, and 198, which the adequacy rule refuses)
+#   (default: the shipped path configs of the matrix: the drive end's four-mode path on 130-133
+#   with 234 predicted, on 130+132 with 131+133 predicted and on 105+106; the fan end's two-mode
+#   path on 294+295; and 198, which the adequacy rule refuses)
 # Writes each case's report under ${OUT_DIR:-out/validation_matrix}/<config name>/ and
-# summary.md there; about 10 minutes on 2 cores.
+# summary.md there; about 2 minutes on 2 cores.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 exe="${BUILD_DIR:-$root/build}/app/bearingcal"
@@ -15,9 +16,9 @@ out="${OUT_DIR:-$root/out/validation_matrix}"
 [ -x "$exe" ] || { echo "validation_matrix: $exe not built (run scripts/build.sh)" >&2; exit 2; }
 export BEARINGCAL_DATA_DIR="${BEARINGCAL_DATA_DIR:-$root/../shared/data/cwru}"
 if [ "$#" -eq 0 ]; then
-  set -- "$root"/configs/calibrations/calibrate_130_133_predict_234_path.yaml \
-         "$root"/configs/calibrations/calibrate_130_132_predict_path.yaml \
-         "$root"/configs/calibrations/calibrate_105_106_path.yaml \
+  set -- "$root"/configs/calibrations/calibrate_130_133_predict_234_path4.yaml \
+         "$root"/configs/calibrations/calibrate_130_132_predict_path4.yaml \
+         "$root"/configs/calibrations/calibrate_105_106_path4.yaml \
          "$root"/configs/calibrations/calibrate_294_295_path.yaml \
          "$root"/configs/calibrations/calibrate_198.yaml
 fi

@@ -1,0 +1,41 @@
+# CWRU 105 and 106 (drive end, inner race 0.007 in, 0 and 1 hp) fitted jointly with the four-mode
+# transfer path of the drive-end housing (as calibrate_130_133_path4.yaml), the BPFI family.
+# Free: the four modes' frequencies, damping ratios and effective modal masses at the sensor (12
+# parameters; the signs are the run config's). Profiled: the cage-speed spread, down to 0.1 %
+# (0.1-2 %). Not free: the gain,
+# the load, the contact. 32 multi-starts and 4 full runs: the path-only fit replays one bearing
+# simulation per record, so they cost seconds.
+model: ../runs/cwru_105_inner_007_path4.yaml
+records:
+  - {path: "${BEARINGCAL_DATA_DIR}/105.mat", channel: DE}
+  - {path: "${BEARINGCAL_DATA_DIR}/106.mat", channel: DE}
+calibration:
+  family: bpfi
+  harmonics: 5
+  band: protrugram
+  segment_s: 1.0
+  shape_bands: 8
+  psd_bands: 16
+  psd_range_hz: [2000, 4400]
+  mean_slip: record
+  cage_speed_sd_grid_percent: [0.1, 0.25, 0.5, 1, 2]
+  derivatives: autodiff
+  starts: 32
+  start_iterations: 5
+  refine: 4
+  max_iterations: 100
+  seed: 1
+  threads: 2
+  parameters:
+    - {name: path_mode1_frequency_hz, initial: 1750, lower: 1400, upper: 2300}
+    - {name: path_mode1_damping_ratio, initial: 0.01, lower: 0.002, upper: 0.2}
+    - {name: path_mode1_mass_kg, initial: 8.0, lower: 0.05, upper: 200}
+    - {name: path_mode2_frequency_hz, initial: 2800, lower: 2400, upper: 3100}
+    - {name: path_mode2_damping_ratio, initial: 0.01, lower: 0.002, upper: 0.2}
+    - {name: path_mode2_mass_kg, initial: 8.0, lower: 0.05, upper: 200}
+    - {name: path_mode3_frequency_hz, initial: 3450, lower: 3100, upper: 3700}
+    - {name: path_mode3_damping_ratio, initial: 0.01, lower: 0.002, upper: 0.2}
+    - {name: path_mode3_mass_kg, initial: 8.0, lower: 0.05, upper: 200}
+    - {name: path_mode4_frequency_hz, initial: 3650, lower: 3300, upper: 4200}
+    - {name: path_mode4_damping_ratio, initial: 0.01, lower: 0.002, upper: 0.2}
+    - {name: path_mode4_mass_kg, initial: 8.0, lower: 0.05, upper: 200}
