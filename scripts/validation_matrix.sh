@@ -4,11 +4,11 @@
 # every record's gap, nominal -> each mechanism's share (docs/model.md §12.6) -> calibrated or
 # predicted, with the fit's reduced chi2, convergence and the parameters at a bound.
 # Usage: scripts/validation_matrix.sh [CONFIG ...]
-#   (default: the shipped path configs of the matrix: the drive end's four-mode path on 130-133
-#   with 234 predicted, on 130+132 with 131+133 predicted and on 105+106; the fan end's two-mode
-#   path on 294+295; and 198, which the adequacy rule refuses)
+#   (default: the shipped four-mode path configs of the matrix: the drive end's on 130-133 with
+#   234 predicted, on 130+132 with 131+133 predicted and on 105+106; the fan end's on 294+295;
+#   and 198, which the adequacy rule refuses)
 # Writes each case's report under ${OUT_DIR:-out/validation_matrix}/<config name>/ and
-# summary.md there; about 2 minutes on 2 cores.
+# summary.md there; about 9 minutes on 2 cores.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 exe="${BUILD_DIR:-$root/build}/app/bearingcal"
@@ -19,7 +19,7 @@ if [ "$#" -eq 0 ]; then
   set -- "$root"/configs/calibrations/calibrate_130_133_predict_234_path4.yaml \
          "$root"/configs/calibrations/calibrate_130_132_predict_path4.yaml \
          "$root"/configs/calibrations/calibrate_105_106_path4.yaml \
-         "$root"/configs/calibrations/calibrate_294_295_path.yaml \
+         "$root"/configs/calibrations/calibrate_294_295_path4.yaml \
          "$root"/configs/calibrations/calibrate_198.yaml
 fi
 mkdir -p "$out"
