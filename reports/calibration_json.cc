@@ -164,6 +164,9 @@ json CalibrationReportJson(const CalibrationConfig& config,
       rec["fs_hz"] = m.fs_hz;
       rec["band_hz"] = {m.band.lo_hz, m.band.hi_hz};
       if (records[i].setup.cage_slip != 0.0) rec["cage_slip"] = records[i].setup.cage_slip;
+      if (records[i].setup.cage_speed_sd != 0.0) {
+        rec["cage_speed_sd"] = records[i].setup.cage_speed_sd;
+      }
       rec["band_method"] = m.band.method;
       rec["segments"] = m.segments;
       rec["segments_total"] = m.segments_total;
@@ -332,6 +335,15 @@ json CalibrationJobJson(const CalibrationJob& job) {
                          {"gap_rms_calibrated_db", p.gap_rms_calibrated_db}});
     }
     report["slip_jitter_profile"] = profile;
+    if (!job.spread_profile.empty()) {
+      json spread = json::array();
+      for (const RecordSpreadPoint& p : job.spread_profile) {
+        spread.push_back({{"record", p.record}, {"cage_speed_sd", p.cage_speed_sd},
+                          {"cost_final", p.cost_final}, {"converged", p.converged},
+                          {"kept", p.kept}});
+      }
+      report["cage_speed_sd_per_record_profile"] = spread;
+    }
     report["slip_jitter_rad"] = job.records.front().setup.slip_jitter_rad;
     report["cage_speed_sd"] = job.records.front().setup.cage_speed_sd;
   }

@@ -228,6 +228,64 @@ TEST(PathScanTest, TheFrequencyScanBringsAStartOneHumpOffBack) {
   EXPECT_NEAR(job.result.parameters[3].value, 3345.0, 0.005 * 3345.0);
 }
 
+// calibration.cage_speed_sd_per_record on real records: 130 (0 hp) and 132 (2 hp) with the
+// drive end's four-mode path, the shared grid 0.1 and 1 %, then each record's own spread. 132's
+// harmonics fall faster than 130's (H1 − H5: 29.6 against 24.7 dB in the common band), and the
+// joint fit at the shared 0.1 % leaves 132 too high in H3–H5: 132 takes 1 %, 130 keeps 0.1 %
+// (measured). Catches: a refit that is kept although it does not lower the joint cost, a spread
+// kept in the profile but not set on the record (the report's and the job's disagree), a record
+// whose own value is refitted again, and the warm refits' initial values leaking into the report.
+TEST(SpreadPerRecordTest, EachRecordKeepsTheSpreadThatLowersTheJointCost) {
+  for (const char* r : {"130", "132"}) {
+    if (!std::filesystem::exists(DataDir() + "/" + r + ".mat")) {
+      GTEST_SKIP() << "no CWRU record " << r << " in " << DataDir();
+    }
+  }
+  const std::string path = std::string(BEARINGCAL_SOURCE_DIR) +
+                           "/configs/calibrations/calibrate_130_132_predict_path4.yaml";
+  CalibrationConfig config;
+  std::string error;
+  ASSERT_TRUE(LoadCalibrationConfig(path, &config, &error)) << error;
+  config.validation_records.clear();
+  config.cage_speed_sd_grid = {0.001, 0.01};
+  config.cage_speed_sd_per_record = true;
+  config.solve.starts = 6;
+  config.solve.refine = 2;
+  config.solve.max_iterations = 30;
+  config.solve.attribution_draws = 0;
+  CalibrationJob job;
+  JobFailure failure;
+  ASSERT_TRUE(PrepareCalibrationJob(config, {}, &job, &failure)) << failure.message;
+  ASSERT_TRUE(RunCalibrationJob(&job, nullptr, &failure)) << failure.message;
+  ASSERT_EQ(job.jitter_profile.size(), 2u);
+  const double shared = std::min(job.jitter_profile[0].cost_final, job.jitter_profile[1].cost_final);
+  // One refit per record (the other grid value), in record order.
+  ASSERT_EQ(job.spread_profile.size(), 2u);
+  EXPECT_EQ(job.spread_profile[0].record, "130");
+  EXPECT_EQ(job.spread_profile[1].record, "132");
+  double cost = shared;
+  for (const RecordSpreadPoint& p : job.spread_profile) {
+    EXPECT_NE(p.cage_speed_sd, job.jitter_profile[0].cost_final <= job.jitter_profile[1].cost_final
+                                   ? 0.001 : 0.01)
+        << p.record << " refitted at the shared value";
+    EXPECT_EQ(p.kept, p.cost_final < cost) << p.record;
+    if (p.kept) cost = p.cost_final;
+  }
+  EXPECT_DOUBLE_EQ(job.result.cost_final, cost);
+  EXPECT_LE(job.result.cost_final, shared);
+  EXPECT_DOUBLE_EQ(job.records[0].setup.cage_speed_sd, 0.001);
+  EXPECT_DOUBLE_EQ(job.records[1].setup.cage_speed_sd, 0.01);
+  // The report says the same, and the configured starts.
+  const nlohmann::json report = CalibrationJobJson(job);
+  EXPECT_DOUBLE_EQ(report["records"][0]["cage_speed_sd"].get<double>(), 0.001);
+  EXPECT_DOUBLE_EQ(report["records"][1]["cage_speed_sd"].get<double>(), 0.01);
+  ASSERT_EQ(report["cage_speed_sd_per_record_profile"].size(), 2u);
+  for (size_t i = 0; i < job.free.size(); ++i) {
+    EXPECT_DOUBLE_EQ(job.result.parameters[i].spec.initial, job.free[i].initial);
+  }
+  EXPECT_FALSE(job.result.starts.empty());  // the original search's multi-start, kept
+}
+
 TEST(PriorTest, PriorsOutsideTheBoundsOrOfTheWrongKindAreRefused) {
   const std::string dir = ::testing::TempDir();
   const std::string path = dir + "/prior_cal.yaml";

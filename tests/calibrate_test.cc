@@ -3,6 +3,7 @@
 // twin fit that recovers its truth, and bad configs refused before any simulation.
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <memory>
 #include <filesystem>
 #include <random>
@@ -752,6 +753,30 @@ TEST(CalibrationConfigTest, BadConfigsAreRefusedBeforeAnySimulation) {
   EXPECT_NE(error.find("familly"), std::string::npos) << error;
   EXPECT_NE(error.find("did you mean 'family'"), std::string::npos) << error;
   EXPECT_NE(error.find("a.yaml:"), std::string::npos) << error;  // file and line
+}
+
+// cage_speed_sd_per_record chooses each record's spread from the grid: without a grid of two
+// values there is nothing to choose from, and the config is refused with the key's line.
+TEST(CalibrationConfigTest, APerRecordSpreadNeedsAGridToChooseFrom) {
+  const std::string path = ::testing::TempDir() + "/per_record.yaml";
+  const auto load = [&](const std::string& grid, CalibrationConfig* c, std::string* error) {
+    std::ofstream(path) << "model: " << Config("runs/cwru_131_outer_007_path.yaml") << "\n"
+                        << "records:\n  - {path: " << Config("runs/cwru_131_outer_007.yaml")
+                        << "}\ncalibration:\n" << grid
+                        << "  cage_speed_sd_per_record: true\n  parameters:\n"
+                        << "    - {name: path_mode1_mass_kg, initial: 5, lower: 0.05, upper: 200}\n";
+    return LoadCalibrationConfig(path, c, error);
+  };
+  CalibrationConfig c;
+  std::string error;
+  EXPECT_FALSE(load("  cage_speed_sd_grid_percent: [1]\n", &c, &error));
+  EXPECT_NE(error.find("per_record.yaml:"), std::string::npos) << error;
+  EXPECT_NE(error.find("cage_speed_sd_per_record needs a cage_speed_sd_grid_percent of at least "
+                       "two values"),
+            std::string::npos)
+      << error;
+  EXPECT_FALSE(load("", &c, &error));
+  EXPECT_NE(error.find("cage_speed_sd_per_record needs"), std::string::npos) << error;
 }
 
 TEST(CalibrationConfigTest, MechanismNamesAreCheckedAndCarriedToTheFreeParameters) {

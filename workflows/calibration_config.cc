@@ -167,6 +167,12 @@ void ReadSolveOptions(YamlMap& cal, CalibrationConfig* config, ConfigErrors& err
       config->cage_speed_sd_grid.push_back(0.01 * v);
     }
   }
+  cal.Get("cage_speed_sd_per_record", &config->cage_speed_sd_per_record, &errors, false);
+  if (config->cage_speed_sd_per_record && config->cage_speed_sd_grid.size() < 2) {
+    errors.Add(cal.Where("cage_speed_sd_per_record") +
+               ": calibration.cage_speed_sd_per_record needs a cage_speed_sd_grid_percent of at "
+               "least two values to choose each record's spread from");
+  }
   std::string mean_slip = "model";
   cal.GetChoice("mean_slip", {"model", "record"}, &mean_slip, &errors, false,
                 "model (the run config's slip.cage_slip_percent) or record (each record's own, "

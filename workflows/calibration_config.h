@@ -87,6 +87,11 @@ struct CalibrationConfig {
   // Cage-speed spreads (fractions) to profile the same way (calibration.cage_speed_sd_grid_percent);
   // with both grids, every pair is fitted.
   std::vector<double> cage_speed_sd_grid;
+  // After the shared grid, each record's own spread from that grid (calibration.
+  // cage_speed_sd_per_record): one pass over the records, each value refitted from the best fit
+  // with the other records' spreads held, kept where the joint cost falls (RunCalibrationJob).
+  // Slip is a property of the running condition: load and speed differ between records.
+  bool cage_speed_sd_per_record = false;
   // Each record's mean cage slip taken from its own tracked fault frequency (calibration.mean_slip:
   // record) instead of the run config's.
   bool mean_slip_from_record = false;

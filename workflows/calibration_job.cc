@@ -87,6 +87,61 @@ void AttributeGaps(CalibrationJob& job, const std::vector<CalibrationRecord>& re
 }
 }  // namespace
 
+namespace {
+// CalibrationConfig::cage_speed_sd_per_record: one pass over the fitted records; for each, every
+// other value of the grid, with the other records' spreads held, refitted from the best fit so
+// far (no multi-start, no scans: one full run); a value that lowers the joint cost is kept. The
+// kept result carries the original search's starts, scans and initial cost, and the configured
+// initial values.
+bool RefineRecordSpreads(CalibrationJob* job, std::string* error) {
+  const CalibrationConfig& c = job->config;
+  SolveOptions warm = c.solve;
+  warm.attribution_draws = 0;
+  warm.starts = 0;
+  warm.refine = 1;
+  warm.resonator_scan_points = 0;
+  warm.profile.clear();
+  warm.bootstrap = 0;
+  const CalibrationResult search = job->result;
+  for (size_t r = 0; r < job->records.size(); ++r) {
+    const double held = job->records[r].setup.cage_speed_sd;
+    for (double sd : c.cage_speed_sd_grid) {
+      if (sd == held) continue;
+      std::vector<CalibrationRecord> at = job->records;
+      at[r].setup.cage_speed_sd = sd;
+      std::vector<FreeParameter> free = job->free;
+      for (size_t i = 0; i < free.size(); ++i) free[i].initial = job->result.parameters[i].value;
+      CalibrationResult res;
+      if (!Calibrate(at, free, c.features, warm, &res, error)) return false;
+      RecordSpreadPoint point{job->records[r].name, sd, res.cost_final, res.converged, false};
+      if (res.cost_final < job->result.cost_final) {
+        point.kept = true;
+        job->records[r].setup.cage_speed_sd = sd;
+        job->result = std::move(res);
+      }
+      job->spread_profile.push_back(point);
+    }
+  }
+  // What the original search found stays in the report, with the configured starts.
+  CalibrationResult& out = job->result;
+  out.starts = search.starts;
+  out.frequency_scans = search.frequency_scans;
+  out.resonator_scan = search.resonator_scan;
+  out.resonator_scan_best_hz = search.resonator_scan_best_hz;
+  out.cost_initial = search.cost_initial;
+  for (size_t i = 0; i < out.parameters.size() && i < job->free.size(); ++i) {
+    const FreeParameter& f = job->free[i];
+    out.parameters[i].spec.initial = f.initial;
+    if (i < out.uncertainty.parameters.size()) {
+      const double span = f.SolverUpper() - f.SolverLower();
+      out.uncertainty.parameters[i].not_moved =
+          std::abs(f.ToSolver(out.parameters[i].value) - f.ToSolver(f.initial)) < 1e-6 * span;
+    }
+  }
+  return true;
+}
+}  // namespace
+
 bool RunCalibrationJob(CalibrationJob* job, const JitterProgress& progress, JobFailure* failure) {
   const CalibrationConfig& c = job->config;
   std::string error;
@@ -136,6 +191,10 @@ bool RunCalibrationJob(CalibrationJob* job, const JitterProgress& progress, JobF
         r.setup.slip_jitter_rad = best.slip_jitter_rad;
         r.setup.cage_speed_sd = best.cage_speed_sd;
       }
+    }
+    if (c.cage_speed_sd_per_record && job->records.size() > 1 &&
+        !RefineRecordSpreads(job, &error)) {
+      return Failed(JobFailure::Kind::kModelFailure, error, failure);
     }
     if (c.solve.attribution_draws > 0) AttributeGaps(*job, job->records, &job->result.records);
   }

@@ -61,6 +61,16 @@ struct SlipJitterPoint {
   double gap_rms_calibrated_db = 0.0;  // RMS over the fitted records' calibrated gaps
 };
 
+// One refit of the per-record cage-speed spread (CalibrationConfig::cage_speed_sd_per_record):
+// `record`'s spread set to `cage_speed_sd`, the others' held, the joint fit warm-started.
+struct RecordSpreadPoint {
+  std::string record;
+  double cage_speed_sd = 0.0;
+  double cost_final = 0.0;
+  bool converged = false;
+  bool kept = false;  // it lowered the joint cost, and the record keeps this spread
+};
+
 struct CalibrationJob {
   CalibrationConfig config;                   // as run (records replaced by an override)
   RecordOverride record_override;             // path empty: none
@@ -69,6 +79,7 @@ struct CalibrationJob {
   std::vector<FreeParameter> free;
   CalibrationResult result;
   std::vector<SlipJitterPoint> jitter_profile;  // empty unless config.slip_jitter_grid
+  std::vector<RecordSpreadPoint> spread_profile;  // empty unless config.cage_speed_sd_per_record
   // The adequacy of each fitted record (calibrate/features.h), in the order of `records`.
   std::vector<Adequacy> adequacy;
   std::vector<RecordFit> validation_fits;       // one per validation record
