@@ -37,14 +37,15 @@ echo "sanitize: built in $((built - start)) s"
 
 # name [gtest filter]: whole binaries for the readers, loaders and signal chain; the calibration
 # tests that exercise every path once — features, autodiff Jacobian, a failing model, a whole fit
-# with failed evaluations (NaN), dropout and clipped segments — and the command line without its
-# long twin fit (the long fits run in the normal build).
+# with failed evaluations (NaN), dropout and clipped segments, the path replay and the evaluation
+# memo — and the command line without its long twin fit (the long fits run in the normal build).
 runs=(
   "mat_io_test" "csv_io_test" "recording_test" "yaml_config_test" "config_loader_test"
   "sha256_test" "fft_test" "envelope_test" "quality_test" "fault_analysis_test"
   "band_selection_test" "uncertainty_test" "calibration_report_test" "batch_manifest_test"
   "features_test" "parallel_test" "hostile_paths_test"
-  "calibrate_test ParametersTest.*:TwinFixture.Features*:TwinFixture.AutodiffJacobian*:TwinFixture.AFailingSimulation*:TwinFixture.NaN*:TwinFixture.Dropout*:CalibrationConfigTest.BadConfigs*"
+  "calibrate_test ParametersTest.*:TwinFixture.Features*:TwinFixture.AutodiffJacobian*:TwinFixture.AFailingSimulation*:TwinFixture.NaN*:TwinFixture.Dropout*:CalibrationConfigTest.BadConfigs*:PathReplayTest.*:TwinFixture.TheEvaluationMemo*"
+  "transfer_path_test TransferPathTest.ReplayedPath*"
   "cli_test CliTest.Help*:CliTest.Frequencies*:CliTest.Simulate*:CliTest.Diagnose*:CliTest.Envelope*:CliTest.Check*:CliTest.CalibrateBad*:CliTest.MatVersions*:CliTest.IncludeCycles*:CliTest.OutputFolder*"
 )
 failed=()

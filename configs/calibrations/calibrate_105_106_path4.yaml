@@ -1,10 +1,10 @@
 # CWRU 105 and 106 (drive end, inner race 0.007 in, 0 and 1 hp) fitted jointly with the four-mode
 # transfer path of the drive-end housing (as calibrate_130_133_path4.yaml), the BPFI family.
 # Free: the four modes' frequencies, damping ratios and effective modal masses at the sensor (12
-# parameters; the signs are the run config's). Profiled: the cage-speed spread, down to 0.1 %
-# (0.1-2 %). Not free: the gain,
-# the load, the contact. 32 multi-starts and 4 full runs: the path-only fit replays one bearing
-# simulation per record, so they cost seconds.
+# parameters; the signs are the run config's). Profiled: the cage-speed spread on a 0.1-2 % grid,
+# shared, then each record's own (slip depends on the running condition). Not free: the gain, the
+# load, the contact. 32 multi-starts and 4 full runs: the path-only fit replays one bearing
+# simulation per record, so they cost seconds each.
 model: ../runs/cwru_105_inner_007_path4.yaml
 records:
   - {path: "${BEARINGCAL_DATA_DIR}/105.mat", channel: DE}
@@ -19,6 +19,7 @@ calibration:
   psd_range_hz: [2000, 4400]
   mean_slip: record
   cage_speed_sd_grid_percent: [0.1, 0.25, 0.5, 1, 2]
+  cage_speed_sd_per_record: true
   derivatives: autodiff
   starts: 32
   start_iterations: 5

@@ -1,7 +1,8 @@
 # CWRU 294 and 295 (fan-end SKF 6203, outer race 0.007 in, 0 and 1 hp; FE channel) fitted jointly
 # with the fan end's four-mode transfer path (cwru_294_fe_outer_007_path4.yaml) and the slip
 # process. Free: the four modes' frequencies, damping ratios and effective masses (12). Profiled:
-# the cage-speed spread, 0.1-2 %. 32 multi-starts and 4 full runs.
+# the cage-speed spread on a 0.1-2 % grid, shared, then each record's own. 32 multi-starts and 4
+# full runs.
 model: ../runs/cwru_294_fe_outer_007_path4.yaml
 records:
   - {path: "${BEARINGCAL_DATA_DIR}/294.mat", channel: FE}
@@ -16,6 +17,7 @@ calibration:
   psd_range_hz: [800, 4400]
   mean_slip: record
   cage_speed_sd_grid_percent: [0.1, 0.25, 0.5, 1, 2]
+  cage_speed_sd_per_record: true
   derivatives: autodiff
   starts: 32
   start_iterations: 5
