@@ -30,21 +30,22 @@ CC=clang CXX=clang++ cmake -S "$root" -B "$bd" -DCMAKE_BUILD_TYPE=Debug \
 targets=(mat_io_test csv_io_test recording_test yaml_config_test config_loader_test sha256_test
          fft_test envelope_test quality_test fault_analysis_test band_selection_test
          calibrate_test uncertainty_test calibration_report_test batch_manifest_test cli_test
-         features_test parallel_test hostile_paths_test bearingcal fuzz_mat fuzz_csv fuzz_yaml make_fuzz_seeds)
+         features_test parallel_test hostile_paths_test transfer_path_test bearingcal fuzz_mat fuzz_csv
+         fuzz_yaml make_fuzz_seeds)
 cmake --build "$bd" -j "$jobs" --target "${targets[@]}"
 built=$(date +%s)
 echo "sanitize: built in $((built - start)) s"
 
 # name [gtest filter]: whole binaries for the readers, loaders and signal chain; the calibration
 # tests that exercise every path once — features, autodiff Jacobian, a failing model, a whole fit
-# with failed evaluations (NaN), dropout and clipped segments, the path replay and the evaluation
-# memo — and the command line without its long twin fit (the long fits run in the normal build).
+# with failed evaluations (NaN), dropout and clipped segments, the path replay — and the command
+# line without its long twin fit (the long fits run in the normal build).
 runs=(
   "mat_io_test" "csv_io_test" "recording_test" "yaml_config_test" "config_loader_test"
   "sha256_test" "fft_test" "envelope_test" "quality_test" "fault_analysis_test"
   "band_selection_test" "uncertainty_test" "calibration_report_test" "batch_manifest_test"
   "features_test" "parallel_test" "hostile_paths_test"
-  "calibrate_test ParametersTest.*:TwinFixture.Features*:TwinFixture.AutodiffJacobian*:TwinFixture.AFailingSimulation*:TwinFixture.NaN*:TwinFixture.Dropout*:CalibrationConfigTest.BadConfigs*:PathReplayTest.*:TwinFixture.TheEvaluationMemo*"
+  "calibrate_test ParametersTest.*:TwinFixture.Features*:TwinFixture.AutodiffJacobian*:TwinFixture.AFailingSimulation*:TwinFixture.NaN*:TwinFixture.Dropout*:CalibrationConfigTest.BadConfigs*:PathReplayTest.*"
   "transfer_path_test TransferPathTest.ReplayedPath*"
   "cli_test CliTest.Help*:CliTest.Frequencies*:CliTest.Simulate*:CliTest.Diagnose*:CliTest.Envelope*:CliTest.Check*:CliTest.CalibrateBad*:CliTest.MatVersions*:CliTest.IncludeCycles*:CliTest.OutputFolder*"
 )
