@@ -38,6 +38,12 @@
 // Jet of model/scalar.h, as many runs as ⌈free/kJetWidth⌉), the FFTs run per derivative channel; or
 // central differences (config `derivatives: central`). A simulation that fails (divergence, no
 // equilibrium) or yields a non-finite feature makes Evaluate return false: Ceres rejects the step.
+// Where only the transfer path (with the gain or the background) is free, the bearing is
+// integrated once per record and realisation in double and each evaluation replays its force
+// through the path modes (model/simulator.h ReplayPath; SolveOptions::replay_bearing). Each
+// residual block remembers its last point, so Ceres' repeated requests for it (line search,
+// candidate, accepted step) cost one Jacobian (SolveOptions::evaluation_memo). Each stage's wall
+// time is kept (CalibrationResult::stage_wall_s).
 //
 // Solving: solver variables are scaled (calibrate/parameters.h) and bounded. Start: the
 // configured initial values, with the resonator frequency (when free) from a scan of the cost

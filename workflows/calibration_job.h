@@ -8,8 +8,10 @@
 //   PrepareCalibrationJob: the records (read, band, measured features), the validation records,
 //     the free parameters (resonator_frequency_hz defaulting to the band centre);
 //   RunCalibrationJob: the fit (calibrate/calibration.h), or one fit per slip-jitter value of
-//     calibration.slip_jitter_grid with the lowest final cost kept (slip jitter is random, not
-//     differentiable), then the validation records predicted with the fitted parameters.
+//     calibration.slip_jitter_grid (and cage-speed spread) with the lowest final cost kept (slip
+//     is random, not differentiable); with cage_speed_sd_per_record, then each record's own
+//     spread from the grid (one pass of warm refits, spread_profile); then the validation records
+//     predicted with the fitted parameters.
 //   PrepareTwinJob: the truth as a parameter set, the "measured" record simulated at the truth with
 //     the twin's slip jitter and white noise, and the perturbed start truth·(1 ± start_offset)
 //     with alternating signs, inside the bounds;
