@@ -79,7 +79,7 @@ int RunCalibrate(const CalibrateArgs& args, std::ostream& out, std::ostream& err
   if (!WriteReport(args.out_dir, CalibrationJobJson(job), err, &error)) {
     return Fail(err, kExitWriteFailure, error);
   }
-  if (!args.quiet) out << CalibrationResultText(job.result);
+  if (!args.quiet) out << CalibrationResultText(job.result) << JobTimingText(job.timing);
   out << "wrote " << args.out_dir << "/report.json, report.md, report.html\n";
   if (!job.result.converged) {
     err << "bearingcal: calibrate: the fit did not converge (" << job.result.termination

@@ -326,6 +326,18 @@ json CalibrationJobJson(const CalibrationJob& job) {
     report["record_override"] = {{"path", job.record_override.path},
                                  {"channel", job.record_override.channel}};
   }
+  {
+    const auto times = [](const std::vector<std::pair<std::string, double>>& v) {
+      json o = json::object();
+      for (const auto& [name, sec] : v) o[name] = sec;
+      return o;
+    };
+    report["job"] = {{"fits", job.timing.fits},
+                     {"model_jacobians", job.timing.model_jacobians},
+                     {"wall_s", job.timing.wall_s},
+                     {"stage_wall_s", times(job.timing.stage_wall_s)},
+                     {"phase_wall_s", times(job.timing.phase_wall_s)}};
+  }
   if (!job.jitter_profile.empty()) {
     json profile = json::array();
     for (const SlipJitterPoint& p : job.jitter_profile) {

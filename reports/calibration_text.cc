@@ -110,6 +110,22 @@ std::string ValidationText(const CalibrationJob& job) {
   return out.str();
 }
 
+std::string JobTimingText(const JobTiming& timing) {
+  if (timing.fits <= 1) return "";
+  const auto list = [](const std::vector<std::pair<std::string, double>>& v) {
+    std::ostringstream o;
+    for (size_t k = 0; k < v.size(); ++k) {
+      o << (k ? ", " : "") << v[k].first << " " << Fmt(v[k].second, 3) << " s";
+    }
+    return o.str();
+  };
+  std::ostringstream out;
+  out << "job: " << timing.fits << " fits, " << timing.model_jacobians << " model Jacobians, "
+      << Fmt(timing.wall_s, 4) << " s (" << list(timing.phase_wall_s) << ")\n"
+      << "  stages summed over the fits: " << list(timing.stage_wall_s) << "\n";
+  return out.str();
+}
+
 std::string TwinText(const TwinJob& job) {
   const CalibrationConfig& c = job.config;
   std::ostringstream out;

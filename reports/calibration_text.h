@@ -26,6 +26,10 @@ std::string JitterPointText(const SlipJitterPoint& point);
 // The validation records' gaps, nominal and predicted (empty without validation records).
 std::string ValidationText(const CalibrationJob& job);
 
+// The whole job's cost when it ran more than one fit: "job: N fits, W s (phases ...); stages
+// summed over the fits: ..." (empty for a job of one fit, whose figures the fit line gives).
+std::string JobTimingText(const JobTiming& timing);
+
 // The twin's conditions and its table of true, recovered, standard error, error % and whether
 // the truth is inside the 95 % interval.
 std::string TwinText(const TwinJob& job);

@@ -284,6 +284,30 @@ TEST(SpreadPerRecordTest, EachRecordKeepsTheSpreadThatLowersTheJointCost) {
     EXPECT_DOUBLE_EQ(job.result.parameters[i].spec.initial, job.free[i].initial);
   }
   EXPECT_FALSE(job.result.starts.empty());  // the original search's multi-start, kept
+  // The job's cost: 2 grid fits and 2 refits; the phases add up to the job's wall time, the
+  // kept fit's own time is a part of it, and the stages sum over all four fits.
+  EXPECT_EQ(job.timing.fits, 4);
+  EXPECT_GE(job.timing.model_jacobians, job.result.model_jacobians);
+  double phases = 0;
+  std::vector<std::string> names;
+  for (const auto& [name, s] : job.timing.phase_wall_s) {
+    phases += s;
+    names.push_back(name);
+  }
+  EXPECT_EQ(names, (std::vector<std::string>{"spread_grid", "spread_per_record"}));
+  EXPECT_LE(phases, job.timing.wall_s);
+  EXPECT_GE(phases, 0.95 * job.timing.wall_s);
+  EXPECT_LT(job.result.wall_s, job.timing.wall_s);
+  double refine = 0;
+  for (const auto& [name, s] : job.timing.stage_wall_s) {
+    if (name == "refine") refine = s;
+  }
+  for (const auto& [name, s] : job.result.stage_wall_s) {
+    if (name == "refine") {
+      EXPECT_GT(refine, s) << "refine summed over one fit only";
+    }
+  }
+  EXPECT_EQ(report["job"]["fits"].get<int>(), 4);
 }
 
 TEST(PriorTest, PriorsOutsideTheBoundsOrOfTheWrongKindAreRefused) {

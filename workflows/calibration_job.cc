@@ -1,6 +1,7 @@
 #include "workflows/calibration_job.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <random>
 #include <utility>
@@ -64,6 +65,33 @@ bool PrepareCalibrationJob(const CalibrationConfig& config, const RecordOverride
 }
 
 namespace {
+void AddTime(const std::string& name, double seconds,
+             std::vector<std::pair<std::string, double>>* times) {
+  for (auto& [n, s] : *times) {
+    if (n == name) {
+      s += seconds;
+      return;
+    }
+  }
+  times->emplace_back(name, seconds);
+}
+
+// One full calibration of the job, counted in its timing.
+bool TimedCalibrate(const std::vector<CalibrationRecord>& records,
+                    const std::vector<FreeParameter>& free, const FeatureOptions& features,
+                    const SolveOptions& solve, CalibrationResult* result, std::string* error,
+                    JobTiming* timing) {
+  const bool ok = Calibrate(records, free, features, solve, result, error);
+  ++timing->fits;
+  timing->model_jacobians += result->model_jacobians;
+  for (const auto& [name, s] : result->stage_wall_s) AddTime(name, s, &timing->stage_wall_s);
+  return ok;
+}
+
+double Since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
 // The gap attribution by mechanism of `records` (fits[i] is records[i]'s) at the job's fit, with
 // its spread from the fit's covariance; a record where it fails gets none and a warning.
 void AttributeGaps(CalibrationJob& job, const std::vector<CalibrationRecord>& records,
@@ -112,7 +140,7 @@ bool RefineRecordSpreads(CalibrationJob* job, std::string* error) {
       std::vector<FreeParameter> free = job->free;
       for (size_t i = 0; i < free.size(); ++i) free[i].initial = job->result.parameters[i].value;
       CalibrationResult res;
-      if (!Calibrate(at, free, c.features, warm, &res, error)) return false;
+      if (!TimedCalibrate(at, free, c.features, warm, &res, error, &job->timing)) return false;
       RecordSpreadPoint point{job->records[r].name, sd, res.cost_final, res.converged, false};
       if (res.cost_final < job->result.cost_final) {
         point.kept = true;
@@ -146,10 +174,14 @@ bool RunCalibrationJob(CalibrationJob* job, const JitterProgress& progress, JobF
   const CalibrationConfig& c = job->config;
   std::string error;
   job->jitter_profile.clear();
+  job->timing = JobTiming();
+  const auto t0 = std::chrono::steady_clock::now();
   if (c.slip_jitter_grid.empty() && c.cage_speed_sd_grid.empty()) {
-    if (!Calibrate(job->records, job->free, c.features, c.solve, &job->result, &error)) {
+    if (!TimedCalibrate(job->records, job->free, c.features, c.solve, &job->result, &error,
+                        &job->timing)) {
       return Failed(JobFailure::Kind::kModelFailure, error, failure);
     }
+    AddTime("fit", Since(t0), &job->timing.phase_wall_s);
   } else {
     // Slip jitter and the cage-speed spread are random, not differentiable: they are profiled on
     // a grid, a full fit at each value (pair), and the best fit (lowest final cost) kept.
@@ -170,7 +202,7 @@ bool RunCalibrationJob(CalibrationJob* job, const JitterProgress& progress, JobF
         CalibrationResult r;
         SolveOptions solve = c.solve;
         solve.attribution_draws = 0;  // the spread is drawn once, for the best point (below)
-        if (!Calibrate(at, job->free, c.features, solve, &r, &error)) {
+        if (!TimedCalibrate(at, job->free, c.features, solve, &r, &error, &job->timing)) {
           return Failed(JobFailure::Kind::kModelFailure, error, failure);
         }
         double gap = 0;
@@ -186,20 +218,29 @@ bool RunCalibrationJob(CalibrationJob* job, const JitterProgress& progress, JobF
         }
       }
     }
+    AddTime("spread_grid", Since(t0), &job->timing.phase_wall_s);
     for (std::vector<CalibrationRecord>* set : {&job->records, &job->validation}) {
       for (CalibrationRecord& r : *set) {
         r.setup.slip_jitter_rad = best.slip_jitter_rad;
         r.setup.cage_speed_sd = best.cage_speed_sd;
       }
     }
-    if (c.cage_speed_sd_per_record && job->records.size() > 1 &&
-        !RefineRecordSpreads(job, &error)) {
-      return Failed(JobFailure::Kind::kModelFailure, error, failure);
+    if (c.cage_speed_sd_per_record && job->records.size() > 1) {
+      const auto t1 = std::chrono::steady_clock::now();
+      if (!RefineRecordSpreads(job, &error)) {
+        return Failed(JobFailure::Kind::kModelFailure, error, failure);
+      }
+      AddTime("spread_per_record", Since(t1), &job->timing.phase_wall_s);
     }
-    if (c.solve.attribution_draws > 0) AttributeGaps(*job, job->records, &job->result.records);
+    if (c.solve.attribution_draws > 0) {
+      const auto t1 = std::chrono::steady_clock::now();
+      AttributeGaps(*job, job->records, &job->result.records);
+      AddTime("gap_attribution", Since(t1), &job->timing.phase_wall_s);
+    }
   }
   // The validation records, predicted with the fitted parameters.
   job->validation_fits.clear();
+  const auto t_validation = std::chrono::steady_clock::now();
   if (!job->validation.empty()) {
     std::vector<double> fitted;
     for (const ParameterEstimate& e : job->result.parameters) fitted.push_back(e.value);
@@ -219,7 +260,9 @@ bool RunCalibrationJob(CalibrationJob* job, const JitterProgress& progress, JobF
     AttributeGaps(*job, job->validation, &job->validation_fits);
     job->validation_gap_rms_nominal_db = std::sqrt(sn / count);
     job->validation_gap_rms_predicted_db = std::sqrt(sc / count);
+    AddTime("validation", Since(t_validation), &job->timing.phase_wall_s);
   }
+  job->timing.wall_s = Since(t0);
   return true;
 }
 

@@ -73,6 +73,19 @@ struct RecordSpreadPoint {
   bool kept = false;  // it lowered the joint cost, and the record keeps this spread
 };
 
+// What a calibration job spent, over all of its fits (CalibrationJob::timing).
+struct JobTiming {
+  int fits = 0;                // full calibrations (Calibrate calls)
+  long model_jacobians = 0;    // summed over them
+  double wall_s = 0;           // RunCalibrationJob, start to end
+  // Each stage's wall time (CalibrationResult::stage_wall_s) summed over the fits, first-seen order.
+  std::vector<std::pair<std::string, double>> stage_wall_s;
+  // The job's own phases, which add up to about wall_s: "fit" (a job without a grid), "spread_grid"
+  // (a full fit per grid point), "spread_per_record" (the warm refits of each record's spread),
+  // "gap_attribution" (of the kept fit, after a grid), "validation" (the predicted records).
+  std::vector<std::pair<std::string, double>> phase_wall_s;
+};
+
 struct CalibrationJob {
   CalibrationConfig config;                   // as run (records replaced by an override)
   RecordOverride record_override;             // path empty: none
@@ -87,6 +100,10 @@ struct CalibrationJob {
   std::vector<RecordFit> validation_fits;       // one per validation record
   double validation_gap_rms_nominal_db = 0.0;   // over every validation line
   double validation_gap_rms_predicted_db = 0.0;
+  // The whole job's cost (RunCalibrationJob): every full calibration it ran (one, or one per
+  // point of the spread/jitter grid plus the per-record refits), their stages summed, and the wall
+  // time from the first fit to the last prediction. `result` keeps the kept fit's own figures.
+  JobTiming timing;
 };
 
 // Called after each point of the slip-jitter profile (may be empty).
