@@ -107,11 +107,12 @@ std::vector<Section> BuildSections(const json& r) {
       << N(fit.value("cost_initial", json())) << " → " << N(fit.value("cost_final", json())) << ", "
       << N(fit.value("wall_s", json()), 3) << " s, derivatives " << fit.value("derivatives", std::string("?"))
       << ", seed " << N(fit.value("seed", json())) << ".";
-    if (const json& job = r.value("job", empty); job.value("fits", 0) > 1) {
+    if (const json job = r.value("job", empty); job.value("fits", 0) > 1) {
       t << " The job ran " << N(job.value("fits", json())) << " fits in "
         << N(job.value("wall_s", json()), 3) << " s (";
       bool first = true;
-      for (const auto& [name, sec] : job.value("phase_wall_s", json::object()).items()) {
+      const json phases = job.value("phase_wall_s", json::object());
+      for (const auto& [name, sec] : phases.items()) {
         t << (first ? "" : ", ") << name << " " << N(sec, 3) << " s";
         first = false;
       }

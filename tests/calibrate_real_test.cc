@@ -20,6 +20,7 @@
 #include <string>
 
 #include "reports/calibration_json.h"
+#include "reports/calibration_report.h"
 #include "workflows/calibration_config.h"
 #include "workflows/calibration_job.h"
 #include "gtest/gtest.h"
@@ -308,6 +309,10 @@ TEST(SpreadPerRecordTest, EachRecordKeepsTheSpreadThatLowersTheJointCost) {
     }
   }
   EXPECT_EQ(report["job"]["fits"].get<int>(), 4);
+  const std::string md = CalibrationMarkdown(report, {});
+  EXPECT_NE(md.find("The job ran 4 fits in "), std::string::npos);
+  EXPECT_NE(md.find("spread_grid "), std::string::npos);
+  EXPECT_NE(md.find("spread_per_record "), std::string::npos);
 }
 
 TEST(PriorTest, PriorsOutsideTheBoundsOrOfTheWrongKindAreRefused) {
