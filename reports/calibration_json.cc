@@ -344,7 +344,8 @@ json CalibrationJobJson(const CalibrationJob& job) {
       profile.push_back({{"slip_jitter_rad", p.slip_jitter_rad}, {"cage_speed_sd", p.cage_speed_sd},
                          {"cost_final", p.cost_final},
                          {"converged", p.converged},
-                         {"gap_rms_calibrated_db", p.gap_rms_calibrated_db}});
+                         {"gap_rms_calibrated_db", p.gap_rms_calibrated_db},
+                         {"cost_start", p.cost_start}, {"continued", p.continued}});
     }
     report["slip_jitter_profile"] = profile;
     if (!job.spread_profile.empty()) {

@@ -13,6 +13,7 @@
 //
 // Skipped, with the reason, when the CWRU data directory is missing.
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -313,6 +314,62 @@ TEST(SpreadPerRecordTest, EachRecordKeepsTheSpreadThatLowersTheJointCost) {
   EXPECT_NE(md.find("The job ran 4 fits in "), std::string::npos);
   EXPECT_NE(md.find("spread_grid "), std::string::npos);
   EXPECT_NE(md.find("spread_per_record "), std::string::npos);
+}
+
+// calibration.grid_search: continuation on real records (130 + 132, the four-mode path, the
+// spread grid 1 % then 0.1 %): the first point's fit is the whole search, bit for bit the same as
+// with grid_search: full; the second is one run from it, which costs fewer model Jacobians than
+// a second search and ends no higher than that search did (measured: 1.6 % lower). Catches: a
+// later point that starts from the configured values instead of the best fit (it ends higher), a
+// continuation that searches again (as many Jacobians), and a kept warm fit without the search's
+// starts or with the warm start as its initial values.
+TEST(GridContinuationTest, LaterPointsStartFromTheBestFitSoFar) {
+  for (const char* r : {"130", "132"}) {
+    if (!std::filesystem::exists(DataDir() + "/" + r + ".mat")) {
+      GTEST_SKIP() << "no CWRU record " << r << " in " << DataDir();
+    }
+  }
+  const std::string path = std::string(BEARINGCAL_SOURCE_DIR) +
+                           "/configs/calibrations/calibrate_130_132_predict_path4.yaml";
+  CalibrationConfig config;
+  std::string error;
+  ASSERT_TRUE(LoadCalibrationConfig(path, &config, &error)) << error;
+  config.validation_records.clear();
+  config.cage_speed_sd_grid = {0.01, 0.001};
+  config.cage_speed_sd_per_record = false;
+  config.solve.starts = 6;
+  config.solve.refine = 2;
+  config.solve.max_iterations = 30;
+  config.solve.attribution_draws = 0;
+  CalibrationJob full, cont;
+  JobFailure failure;
+  config.grid_continuation = false;
+  ASSERT_TRUE(PrepareCalibrationJob(config, {}, &full, &failure)) << failure.message;
+  ASSERT_TRUE(RunCalibrationJob(&full, nullptr, &failure)) << failure.message;
+  config.grid_continuation = true;
+  ASSERT_TRUE(PrepareCalibrationJob(config, {}, &cont, &failure)) << failure.message;
+  ASSERT_TRUE(RunCalibrationJob(&cont, nullptr, &failure)) << failure.message;
+  ASSERT_EQ(full.jitter_profile.size(), 2u);
+  ASSERT_EQ(cont.jitter_profile.size(), 2u);
+  EXPECT_EQ(cont.jitter_profile[0].cost_final, full.jitter_profile[0].cost_final);
+  EXPECT_LE(cont.jitter_profile[1].cost_final, full.jitter_profile[1].cost_final * (1 + 1e-9));
+  std::printf("grid continuation: second point %.6g from %.6g (full search %.6g from %.6g); model "
+              "Jacobians %ld (%ld)\n",
+              cont.jitter_profile[1].cost_final, cont.jitter_profile[1].cost_start,
+              full.jitter_profile[1].cost_final, full.jitter_profile[1].cost_start,
+              cont.timing.model_jacobians, full.timing.model_jacobians);
+  // The second run starts where the first ended (its cost there at 0.1 %), not at the configured
+  // values as the full search's does.
+  EXPECT_FALSE(cont.jitter_profile[0].continued);
+  EXPECT_TRUE(cont.jitter_profile[1].continued);
+  EXPECT_LT(cont.jitter_profile[1].cost_start, 0.5 * full.jitter_profile[1].cost_start);
+  EXPECT_LT(cont.jitter_profile[1].cost_start, 2.0 * cont.jitter_profile[0].cost_final);
+  EXPECT_EQ(cont.timing.fits, 2);
+  EXPECT_LT(cont.timing.model_jacobians, 0.8 * full.timing.model_jacobians);
+  EXPECT_FALSE(cont.result.starts.empty());
+  for (size_t i = 0; i < cont.free.size(); ++i) {
+    EXPECT_DOUBLE_EQ(cont.result.parameters[i].spec.initial, cont.free[i].initial);
+  }
 }
 
 TEST(PriorTest, PriorsOutsideTheBoundsOrOfTheWrongKindAreRefused) {

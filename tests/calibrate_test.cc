@@ -779,6 +779,36 @@ TEST(CalibrationConfigTest, APerRecordSpreadNeedsAGridToChooseFrom) {
   EXPECT_NE(error.find("cage_speed_sd_per_record needs"), std::string::npos) << error;
 }
 
+// grid_search: continuation continues along a grid: without one of two values, or with a word
+// other than full/continuation, the config is refused with the key's line and the choices.
+TEST(CalibrationConfigTest, AGridContinuationNeedsAGridAndAKnownWord) {
+  const std::string path = ::testing::TempDir() + "/grid_search.yaml";
+  const auto load = [&](const std::string& lines, CalibrationConfig* c, std::string* error) {
+    std::ofstream(path) << "model: " << Config("runs/cwru_131_outer_007_path.yaml") << "\n"
+                        << "records:\n  - {path: " << Config("runs/cwru_131_outer_007.yaml")
+                        << "}\ncalibration:\n" << lines << "  parameters:\n"
+                        << "    - {name: path_mode1_mass_kg, initial: 5, lower: 0.05, upper: 200}\n";
+    return LoadCalibrationConfig(path, c, error);
+  };
+  CalibrationConfig c;
+  std::string error;
+  EXPECT_FALSE(load("  cage_speed_sd_grid_percent: [1]\n  grid_search: continuation\n", &c, &error));
+  EXPECT_NE(error.find("grid_search.yaml:6:"), std::string::npos) << error;
+  EXPECT_NE(error.find("continuation needs a cage_speed_sd_grid_percent or slip_jitter_grid_rad"),
+            std::string::npos)
+      << error;
+  EXPECT_FALSE(load("  cage_speed_sd_grid_percent: [0.1, 1]\n  grid_search: warm\n", &c, &error));
+  EXPECT_NE(error.find("full"), std::string::npos) << error;
+  EXPECT_NE(error.find("continuation"), std::string::npos) << error;
+  error.clear();
+  ASSERT_TRUE(load("  cage_speed_sd_grid_percent: [0.1, 1]\n  grid_search: continuation\n", &c,
+                   &error))
+      << error;
+  EXPECT_TRUE(c.grid_continuation);
+  ASSERT_TRUE(load("  slip_jitter_grid_rad: [0, 0.01]\n", &c, &error)) << error;
+  EXPECT_FALSE(c.grid_continuation);  // full, the default
+}
+
 TEST(CalibrationConfigTest, MechanismNamesAreCheckedAndCarriedToTheFreeParameters) {
   const std::string dir = ::testing::TempDir();
   const auto write = [&](const std::string& text) {

@@ -186,6 +186,17 @@ void ReadSolveOptions(YamlMap& cal, CalibrationConfig* config, ConfigErrors& err
       }
     }
   }
+  std::string grid_search = "full";
+  cal.GetChoice("grid_search", {"full", "continuation"}, &grid_search, &errors, false,
+                "full (every grid point gets the whole search) or continuation (the first point "
+                "gets it, each later one a run from the best fit so far)");
+  config->grid_continuation = grid_search == "continuation";
+  if (config->grid_continuation && config->cage_speed_sd_grid.size() < 2 &&
+      config->slip_jitter_grid.size() < 2) {
+    errors.Add(cal.Where("grid_search") +
+               ": calibration.grid_search: continuation needs a cage_speed_sd_grid_percent or "
+               "slip_jitter_grid_rad of at least two values to continue along");
+  }
   if (s.starts < 0 || s.starts > 1000) errors.Add(cal.Where("starts") + ": calibration.starts must lie in [0, 1000]");
   if (s.refine < 1) errors.Add(cal.Where("refine") + ": calibration.refine must be at least 1");
   if (s.max_iterations < 1) errors.Add(cal.Where("max_iterations") + ": calibration.max_iterations must be at least 1");

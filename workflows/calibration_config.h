@@ -92,6 +92,10 @@ struct CalibrationConfig {
   // with the other records' spreads held, kept where the joint cost falls (RunCalibrationJob).
   // Slip is a property of the running condition: load and speed differ between records.
   bool cage_speed_sd_per_record = false;
+  // How the grid's points are fitted (calibration.grid_search): false ("full"), each gets the
+  // whole search (scans, multi-start, refine); true ("continuation"), the first point gets it and
+  // each later one one full run from the best fit so far, as the per-record refits do.
+  bool grid_continuation = false;
   // Each record's mean cage slip taken from its own tracked fault frequency (calibration.mean_slip:
   // record) instead of the run config's.
   bool mean_slip_from_record = false;

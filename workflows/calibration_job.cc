@@ -121,15 +121,50 @@ namespace {
 // far (no multi-start, no scans: one full run); a value that lowers the joint cost is kept. The
 // kept result carries the original search's starts, scans and initial cost, and the configured
 // initial values.
-bool RefineRecordSpreads(CalibrationJob* job, std::string* error) {
-  const CalibrationConfig& c = job->config;
-  SolveOptions warm = c.solve;
+// One full run from the given start: no scans, no multi-start, no bootstrap, profiles or draws.
+SolveOptions WarmOptions(const SolveOptions& solve) {
+  SolveOptions warm = solve;
   warm.attribution_draws = 0;
   warm.starts = 0;
   warm.refine = 1;
   warm.resonator_scan_points = 0;
   warm.profile.clear();
   warm.bootstrap = 0;
+  return warm;
+}
+
+// The free parameters starting at `result`'s values.
+std::vector<FreeParameter> StartingAt(std::vector<FreeParameter> free,
+                                      const CalibrationResult& result) {
+  for (size_t i = 0; i < free.size() && i < result.parameters.size(); ++i) {
+    free[i].initial = result.parameters[i].value;
+  }
+  return free;
+}
+
+// A warm refit kept as the job's result carries the original search's starts, scans and initial
+// cost, and the configured initial values.
+void KeepSearchRecord(const CalibrationResult& search, const std::vector<FreeParameter>& free,
+                      CalibrationResult* out) {
+  out->starts = search.starts;
+  out->frequency_scans = search.frequency_scans;
+  out->resonator_scan = search.resonator_scan;
+  out->resonator_scan_best_hz = search.resonator_scan_best_hz;
+  out->cost_initial = search.cost_initial;
+  for (size_t i = 0; i < out->parameters.size() && i < free.size(); ++i) {
+    const FreeParameter& f = free[i];
+    out->parameters[i].spec.initial = f.initial;
+    if (i < out->uncertainty.parameters.size()) {
+      const double span = f.SolverUpper() - f.SolverLower();
+      out->uncertainty.parameters[i].not_moved =
+          std::abs(f.ToSolver(out->parameters[i].value) - f.ToSolver(f.initial)) < 1e-6 * span;
+    }
+  }
+}
+
+bool RefineRecordSpreads(CalibrationJob* job, std::string* error) {
+  const CalibrationConfig& c = job->config;
+  const SolveOptions warm = WarmOptions(c.solve);
   const CalibrationResult search = job->result;
   for (size_t r = 0; r < job->records.size(); ++r) {
     const double held = job->records[r].setup.cage_speed_sd;
@@ -137,10 +172,11 @@ bool RefineRecordSpreads(CalibrationJob* job, std::string* error) {
       if (sd == held) continue;
       std::vector<CalibrationRecord> at = job->records;
       at[r].setup.cage_speed_sd = sd;
-      std::vector<FreeParameter> free = job->free;
-      for (size_t i = 0; i < free.size(); ++i) free[i].initial = job->result.parameters[i].value;
       CalibrationResult res;
-      if (!TimedCalibrate(at, free, c.features, warm, &res, error, &job->timing)) return false;
+      if (!TimedCalibrate(at, StartingAt(job->free, job->result), c.features, warm, &res, error,
+                          &job->timing)) {
+        return false;
+      }
       RecordSpreadPoint point{job->records[r].name, sd, res.cost_final, res.converged, false};
       if (res.cost_final < job->result.cost_final) {
         point.kept = true;
@@ -151,21 +187,7 @@ bool RefineRecordSpreads(CalibrationJob* job, std::string* error) {
     }
   }
   // What the original search found stays in the report, with the configured starts.
-  CalibrationResult& out = job->result;
-  out.starts = search.starts;
-  out.frequency_scans = search.frequency_scans;
-  out.resonator_scan = search.resonator_scan;
-  out.resonator_scan_best_hz = search.resonator_scan_best_hz;
-  out.cost_initial = search.cost_initial;
-  for (size_t i = 0; i < out.parameters.size() && i < job->free.size(); ++i) {
-    const FreeParameter& f = job->free[i];
-    out.parameters[i].spec.initial = f.initial;
-    if (i < out.uncertainty.parameters.size()) {
-      const double span = f.SolverUpper() - f.SolverLower();
-      out.uncertainty.parameters[i].not_moved =
-          std::abs(f.ToSolver(out.parameters[i].value) - f.ToSolver(f.initial)) < 1e-6 * span;
-    }
-  }
+  KeepSearchRecord(search, job->free, &job->result);
   return true;
 }
 }  // namespace
@@ -184,40 +206,48 @@ bool RunCalibrationJob(CalibrationJob* job, const JitterProgress& progress, JobF
     AddTime("fit", Since(t0), &job->timing.phase_wall_s);
   } else {
     // Slip jitter and the cage-speed spread are random, not differentiable: they are profiled on
-    // a grid, a full fit at each value (pair), and the best fit (lowest final cost) kept.
+    // a grid, a fit at each value (pair), and the best fit (lowest final cost) kept. Each fit is
+    // the whole search, or (grid_search: continuation) the first is and each later one a run
+    // from the best fit so far.
     const ModelSetup& model = job->records.front().setup;
     const std::vector<double> jitters =
         c.slip_jitter_grid.empty() ? std::vector<double>{model.slip_jitter_rad} : c.slip_jitter_grid;
     const std::vector<double> spreads =
         c.cage_speed_sd_grid.empty() ? std::vector<double>{model.cage_speed_sd} : c.cage_speed_sd_grid;
-    bool have = false;
+    bool have = false, kept_warm = false;
     SlipJitterPoint best;
+    CalibrationResult first;  // the first point's whole search
     for (double jitter : jitters) {
       for (double sd : spreads) {
+        const bool warm = c.grid_continuation && have;
         std::vector<CalibrationRecord> at = job->records;
         for (CalibrationRecord& r : at) {
           r.setup.slip_jitter_rad = jitter;
           r.setup.cage_speed_sd = sd;
         }
         CalibrationResult r;
-        SolveOptions solve = c.solve;
+        SolveOptions solve = warm ? WarmOptions(c.solve) : c.solve;
         solve.attribution_draws = 0;  // the spread is drawn once, for the best point (below)
-        if (!TimedCalibrate(at, job->free, c.features, solve, &r, &error, &job->timing)) {
+        if (!TimedCalibrate(at, warm ? StartingAt(job->free, job->result) : job->free, c.features,
+                            solve, &r, &error, &job->timing)) {
           return Failed(JobFailure::Kind::kModelFailure, error, failure);
         }
+        if (c.grid_continuation && !have) first = r;
         double gap = 0;
         for (const RecordFit& f : r.records) gap += f.gap_rms_calibrated_db * f.gap_rms_calibrated_db;
         gap = std::sqrt(gap / r.records.size());
-        const SlipJitterPoint point{jitter, sd, r.cost_final, r.converged, gap};
+        const SlipJitterPoint point{jitter, sd, r.cost_final, r.converged, gap, r.cost_initial, warm};
         job->jitter_profile.push_back(point);
         if (progress) progress(point);
         if (!have || r.cost_final < job->result.cost_final) {
           job->result = std::move(r);
           best = point;
+          kept_warm = warm;
           have = true;
         }
       }
     }
+    if (kept_warm) KeepSearchRecord(first, job->free, &job->result);
     AddTime("spread_grid", Since(t0), &job->timing.phase_wall_s);
     for (std::vector<CalibrationRecord>* set : {&job->records, &job->validation}) {
       for (CalibrationRecord& r : *set) {

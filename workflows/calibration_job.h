@@ -61,6 +61,10 @@ struct SlipJitterPoint {
   double cost_final = 0.0;
   bool converged = false;
   double gap_rms_calibrated_db = 0.0;  // RMS over the fitted records' calibrated gaps
+  // The cost where the point's fit started: the configured start's for a whole search, the best
+  // fit so far's (at this point's values) for a continuation run.
+  double cost_start = 0.0;
+  bool continued = false;  // grid_search: continuation, a run from the best fit so far
 };
 
 // One refit of the per-record cage-speed spread (CalibrationConfig::cage_speed_sd_per_record):
