@@ -13,6 +13,12 @@
 // befores of the same run).
 // Its stage counters are the seconds of the grid's best point's stages.
 //   ./build/bench/bench_calibrate --benchmark_filter=PathJob --benchmark_repetitions=5
+//
+// BM_FourModeJob: the joint 130-133 job with the four-mode path (calibrate_130_133_path4.yaml:
+// 12 free parameters, 32 multi-starts, the 5-point spread grid, each record's own spread);
+// continuation:1 as shipped (grid_search: continuation), continuation:0 the whole search at
+// every grid point (the before). Counters: the job's fits, model Jacobians and phases.
+//   ./build/bench/bench_calibrate --benchmark_filter=FourModeJob --benchmark_repetitions=3
 #include <algorithm>
 #include <cstdlib>
 #include <string>
@@ -154,6 +160,35 @@ BENCHMARK(BM_PathJob)
     ->ArgsProduct({{0, 1}, {1, 0}, {1, 0}})
     ->Iterations(1)
     ->Unit(benchmark::kSecond);
+
+void BM_FourModeJob(benchmark::State& state) {
+  const std::string path = std::string(BEARINGCAL_SOURCE_DIR) +
+                           "/configs/calibrations/calibrate_130_133_path4.yaml";
+  CalibrationConfig config;
+  std::string error;
+  if (!LoadCalibrationConfig(path, &config, &error)) return state.SkipWithError(error.c_str());
+  config.grid_continuation = state.range(0) != 0;
+  JobFailure failure;
+  CalibrationJob prepared;
+  if (!PrepareCalibrationJob(config, {}, &prepared, &failure)) {
+    return state.SkipWithError(failure.message.c_str());
+  }
+  CalibrationJob job;
+  for (auto _ : state) {
+    job = prepared;
+    if (!RunCalibrationJob(&job, nullptr, &failure)) {
+      return state.SkipWithError(failure.message.c_str());
+    }
+  }
+  state.counters["fits"] = job.timing.fits;
+  state.counters["model_jacobians"] = static_cast<double>(job.timing.model_jacobians);
+  for (const auto& [name, s] : job.timing.phase_wall_s) state.counters[name + "_s"] = s;
+  state.counters["cost"] = job.result.cost_final;
+  double gap = 0;
+  for (const RecordFit& f : job.result.records) gap = std::max(gap, f.gap_rms_calibrated_db);
+  state.counters["max_gap_db"] = gap;
+}
+BENCHMARK(BM_FourModeJob)->ArgName("continuation")->Arg(1)->Arg(0)->Iterations(1)->Unit(benchmark::kSecond);
 
 }  // namespace
 }  // namespace bearingcal

@@ -4,6 +4,8 @@
 # shared, then each record's own (slip depends on the running condition). Not free: the gain, the
 # load, the contact. 32 multi-starts and 4 full runs: the path-only fit replays one bearing
 # simulation per record, so they cost seconds each.
+# Whole search at every grid point (grid_search: full): a continuation along the grid ends at a
+# higher cost here (1373 against 1160; 133 predicted 2.56 against 1.97 dB).
 model: ../runs/cwru_131_outer_007_path4.yaml
 records:
   - {path: "${BEARINGCAL_DATA_DIR}/130.mat", channel: DE}
@@ -19,6 +21,7 @@ calibration:
   mean_slip: record
   cage_speed_sd_grid_percent: [0.1, 0.25, 0.5, 1, 2]
   cage_speed_sd_per_record: true
+  grid_search: full
   derivatives: autodiff
   starts: 32
   start_iterations: 5

@@ -3,6 +3,8 @@
 # process. Free: the four modes' frequencies, damping ratios and effective masses (12). Profiled:
 # the cage-speed spread on a 0.1-2 % grid, shared, then each record's own. 32 multi-starts and 4
 # full runs.
+# Whole search at every grid point (grid_search: full): a continuation along the grid ends at a
+# higher cost here (734 against 635; 294 5.99 against 5.01 dB).
 model: ../runs/cwru_294_fe_outer_007_path4.yaml
 records:
   - {path: "${BEARINGCAL_DATA_DIR}/294.mat", channel: FE}
@@ -18,6 +20,7 @@ calibration:
   mean_slip: record
   cage_speed_sd_grid_percent: [0.1, 0.25, 0.5, 1, 2]
   cage_speed_sd_per_record: true
+  grid_search: full
   derivatives: autodiff
   starts: 32
   start_iterations: 5
