@@ -5,6 +5,7 @@
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <mutex>
 #include <set>
@@ -1073,6 +1074,30 @@ void CollectWarnings(const Problem& problem, const std::vector<CalibrationRecord
 
 }  // namespace
 
+std::vector<std::string> PathModeRangeWarnings(const std::vector<FreeParameter>& free,
+                                               const FeatureOptions& features,
+                                               const std::vector<double>& fitted) {
+  std::vector<std::string> warnings;
+  if (features.psd_bands <= 0) return warnings;
+  for (size_t i = 0; i < free.size() && i < fitted.size(); ++i) {
+    int mode = 0, quantity = 0;
+    if (!PathModeParameter(free[i].id, &mode, &quantity) || quantity != 0) continue;
+    if (fitted[i] >= features.psd_lo_hz && fitted[i] <= features.psd_hi_hz) continue;
+    char line[400];
+    std::snprintf(line, sizeof line,
+                  "%s = %.5g Hz lies outside the spectrum's range [%.5g, %.5g] Hz "
+                  "(calibration.psd_range_hz): only the SES lines and the band shape see that mode, "
+                  "so its frequency and damping are weakly pinned; widen psd_range_hz to cover it",
+                  free[i].name.c_str(), fitted[i], features.psd_lo_hz, features.psd_hi_hz);
+    warnings.push_back(line);
+  }
+  return warnings;
+}
+
+namespace {
+
+}  // namespace
+
 bool Calibrate(const std::vector<CalibrationRecord>& records,
                const std::vector<FreeParameter>& free, const FeatureOptions& features,
                const SolveOptions& options, CalibrationResult* result, std::string* error) {
@@ -1131,6 +1156,9 @@ bool Calibrate(const std::vector<CalibrationRecord>& records,
   AttributeGaps(records, free, features, options, fitted, &out);
   stage("gap_attribution");
   CollectWarnings(problem, records, &out);
+  for (std::string& w : PathModeRangeWarnings(free, features, fitted)) {
+    out.uncertainty.warnings.push_back(std::move(w));
+  }
   for (const auto& e : problem.evaluators()) out.model_jacobians += e->jacobians_computed();
   out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   *result = std::move(out);

@@ -237,6 +237,16 @@ struct CalibrationResult {
   std::vector<std::string> failure_messages;
 };
 
+// The warnings of free path modes whose fitted frequency (fitted[i], physical) lies outside the
+// spectrum feature's range (features.psd_lo_hz .. psd_hi_hz; none without psd_bands): only the
+// SES lines and the band shape see such a mode, which pin its frequency and damping weakly. In
+// the four-mode path twins a mode at 1.9 kHz with the range from 2 kHz missed its 95 % interval
+// in up to half of 20 runs; with the range from 1.5 kHz the intervals held it in 18-19. Calibrate
+// adds them to the report's warnings.
+std::vector<std::string> PathModeRangeWarnings(const std::vector<FreeParameter>& free,
+                                               const FeatureOptions& features,
+                                               const std::vector<double>& fitted);
+
 // Fits `free` to the records. False with a message for a bad setup (no records, no free
 // parameters, the nominal model failing on a record); a fit that does not converge still
 // returns true with converged = false.

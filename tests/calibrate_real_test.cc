@@ -231,7 +231,7 @@ TEST(PathScanTest, TheFrequencyScanBringsAStartOneHumpOffBack) {
 }
 
 // calibration.cage_speed_sd_per_record on real records: 130 (0 hp) and 132 (2 hp) with the
-// drive end's four-mode path, the shared grid 0.1 and 1 %, then each record's own spread. 132's
+// drive end's four-mode path (its spectrum over 2-4.4 kHz), the shared grid 0.1 and 1 %, then each record's own spread. 132's
 // harmonics fall faster than 130's (H1 − H5: 29.6 against 24.7 dB in the common band), and the
 // joint fit at the shared 0.1 % leaves 132 too high in H3–H5: 132 takes 1 %, 130 keeps 0.1 %
 // (measured). Catches: a refit that is kept although it does not lower the joint cost, a spread
@@ -249,6 +249,10 @@ TEST(SpreadPerRecordTest, EachRecordKeepsTheSpreadThatLowersTheJointCost) {
   std::string error;
   ASSERT_TRUE(LoadCalibrationConfig(path, &config, &error)) << error;
   config.validation_records.clear();
+  // The spectrum over 2-4.4 kHz in 16 bands, as measured (the shipped config now starts at 1.5 kHz).
+  config.features.psd_bands = 16;
+  config.features.psd_lo_hz = 2000;
+  config.features.psd_hi_hz = 4400;
   config.cage_speed_sd_grid = {0.001, 0.01};
   config.cage_speed_sd_per_record = true;
   config.solve.starts = 6;
@@ -317,7 +321,7 @@ TEST(SpreadPerRecordTest, EachRecordKeepsTheSpreadThatLowersTheJointCost) {
 }
 
 // calibration.grid_search: continuation on real records (130 + 132, the four-mode path, the
-// spread grid 1 % then 0.1 %): the first point's fit is the whole search, bit for bit the same as
+// spread grid 1 % then 0.1 %, the spectrum over 2-4.4 kHz): the first point's fit is the whole search, bit for bit the same as
 // with grid_search: full; the second is one run from it, which costs fewer model Jacobians than
 // a second search and ends no higher than that search did (measured: 1.6 % lower). Catches: a
 // later point that starts from the configured values instead of the best fit (it ends higher), a
@@ -335,6 +339,9 @@ TEST(GridContinuationTest, LaterPointsStartFromTheBestFitSoFar) {
   std::string error;
   ASSERT_TRUE(LoadCalibrationConfig(path, &config, &error)) << error;
   config.validation_records.clear();
+  config.features.psd_bands = 16;  // the spectrum over 2-4.4 kHz, as measured
+  config.features.psd_lo_hz = 2000;
+  config.features.psd_hi_hz = 4400;
   config.cage_speed_sd_grid = {0.01, 0.001};
   config.cage_speed_sd_per_record = false;
   config.solve.starts = 6;

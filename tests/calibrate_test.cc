@@ -66,6 +66,40 @@ TEST(ParametersTest, ScalingIsLogForPositiveQuantities) {
   EXPECT_NEAR(c.FromSolver(c.ToSolver(5e-6)), 5e-6, 1e-18);
 }
 
+// A path mode fitted outside the spectrum's range is named with the range and the fix; one
+// inside it, a damping ratio or a mass, and any fit without spectrum bands are not. Catches: the
+// range test on the wrong quantity (a mass of 8 kg is "outside" 1500-4400 Hz), an inclusive
+// bound made exclusive, the warning given without psd_bands.
+TEST(ParametersTest, APathModeOutsideTheSpectrumsRangeIsNamed) {
+  std::vector<FreeParameter> free(4);
+  std::string error;
+  ASSERT_TRUE(MakeFreeParameter("path_mode1_frequency_hz", 1900, 1400, 2300, "", &free[0], &error))
+      << error;
+  ASSERT_TRUE(MakeFreeParameter("path_mode1_mass_kg", 8, 0.05, 200, "", &free[1], &error)) << error;
+  ASSERT_TRUE(MakeFreeParameter("path_mode2_frequency_hz", 2800, 2400, 3100, "", &free[2], &error))
+      << error;
+  ASSERT_TRUE(MakeFreeParameter("path_mode2_damping_ratio", 0.01, 0.002, 0.2, "", &free[3], &error))
+      << error;
+  FeatureOptions f;
+  f.psd_bands = 16;
+  f.psd_lo_hz = 2000;
+  f.psd_hi_hz = 4400;
+  std::vector<std::string> w = PathModeRangeWarnings(free, f, {1902, 8, 2744, 0.02});
+  ASSERT_EQ(w.size(), 1u);
+  EXPECT_NE(w[0].find("path_mode1_frequency_hz = 1902 Hz lies outside the spectrum's range "
+                      "[2000, 4400] Hz"),
+            std::string::npos)
+      << w[0];
+  EXPECT_NE(w[0].find("widen psd_range_hz"), std::string::npos) << w[0];
+  f.psd_lo_hz = 1902;  // the edge is inside
+  EXPECT_TRUE(PathModeRangeWarnings(free, f, {1902, 8, 2744, 0.02}).empty());
+  f.psd_lo_hz = 1500;
+  EXPECT_TRUE(PathModeRangeWarnings(free, f, {1902, 8, 2744, 0.02}).empty());
+  EXPECT_EQ(PathModeRangeWarnings(free, f, {1902, 8, 4401, 0.02}).size(), 1u);
+  f.psd_bands = 0;
+  EXPECT_TRUE(PathModeRangeWarnings(free, f, {1000, 8, 5000, 0.02}).empty());
+}
+
 TEST(ParametersTest, BadParametersAreRefusedWithTheReason) {
   FreeParameter p;
   std::string error;
