@@ -3,10 +3,11 @@
 # Free: the four modes' frequencies, damping ratios and effective modal masses at the sensor (12
 # parameters; the signs are the run config's). Profiled: the cage-speed spread on a 0.1-2 % grid,
 # shared, then each record's own (slip depends on the running condition). Not free: the gain, the
-# load, the contact. 32 multi-starts and 4 full runs at the grid's first
-# value; each later value continues from the best fit so far (grid_search: continuation).
-# A continuation along the grid (grid_search: continuation) ends lower than a whole search at
-# every point (693 against 714) in a third of the time.
+# load, the contact. 32 multi-starts and 4 full runs at every grid point (grid_search: full): a
+# continuation along the grid ends higher here (cost 1754 against 1500, mode 4's damping at its bound).
+# The spectrum feature covers 1.5-4.4 kHz in 20 bands, every mode's range: with 2-4.4 kHz mode 1
+# (about 1.9 kHz) was seen only through the SES lines and the band shape, and in the path twins its
+# intervals missed the truth in up to half the runs (README, "Twins with the four-mode path").
 model: ../runs/cwru_105_inner_007_path4.yaml
 records:
   - {path: "${BEARINGCAL_DATA_DIR}/105.mat", channel: DE}
@@ -17,12 +18,12 @@ calibration:
   band: protrugram
   segment_s: 1.0
   shape_bands: 8
-  psd_bands: 16
-  psd_range_hz: [2000, 4400]
+  psd_bands: 20
+  psd_range_hz: [1500, 4400]
   mean_slip: record
   cage_speed_sd_grid_percent: [0.1, 0.25, 0.5, 1, 2]
   cage_speed_sd_per_record: true
-  grid_search: continuation
+  grid_search: full
   derivatives: autodiff
   starts: 32
   start_iterations: 5

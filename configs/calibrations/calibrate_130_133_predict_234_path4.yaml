@@ -5,7 +5,10 @@
 # shared, then each record's own (slip depends on the running condition). Not free: the gain, the
 # load, the contact. 32 multi-starts and 4 full runs at the grid's first
 # value; each later value continues from the best fit so far (grid_search: continuation).
-# A continuation along the grid ends at the whole search's cost (2802) in a third of the time.
+# A continuation along the grid ends at the whole search's cost in a third of the time.
+# The spectrum feature covers 1.5-4.4 kHz in 20 bands, every mode's range: with 2-4.4 kHz mode 1
+# (about 1.9 kHz) was seen only through the SES lines and the band shape, and in the path twins its
+# intervals missed the truth in up to half the runs (README, "Twins with the four-mode path").
 model: ../runs/cwru_131_outer_007_path4.yaml
 records:
   - {path: "${BEARINGCAL_DATA_DIR}/130.mat", channel: DE}
@@ -18,8 +21,8 @@ calibration:
   band: protrugram
   segment_s: 1.0
   shape_bands: 8
-  psd_bands: 16
-  psd_range_hz: [2000, 4400]
+  psd_bands: 20
+  psd_range_hz: [1500, 4400]
   mean_slip: record
   cage_speed_sd_grid_percent: [0.1, 0.25, 0.5, 1, 2]
   cage_speed_sd_per_record: true

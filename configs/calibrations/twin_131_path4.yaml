@@ -5,6 +5,8 @@
 # recovers the twelve path parameters and the spectrum's background from the SES lines, the band
 # shape and the spectrum, its features the mean of 3 model realisations. scripts/twin_coverage.sh
 # runs it over 20 seeds. The background's truth, 0.01, is a placeholder (its row is no figure).
+# The truth is the joint fit with the spectrum over 2-4.4 kHz; the spectrum now covers 1.5-4.4 kHz
+# in 20 bands, as in the real-record configs, so that mode 1 (1.9 kHz) is seen by it.
 model: ../runs/cwru_131_outer_007_path4.yaml
 calibration:
   family: bpfo
@@ -12,8 +14,8 @@ calibration:
   band: protrugram
   segment_s: 1.0
   shape_bands: 8
-  psd_bands: 16
-  psd_range_hz: [2000, 4400]
+  psd_bands: 20
+  psd_range_hz: [1500, 4400]
   model_realisations: 3
   derivatives: autodiff
   starts: 4
