@@ -20,6 +20,7 @@
 // every grid point (the before). Counters: the job's fits, model Jacobians and phases.
 //   ./build/bench/bench_calibrate --benchmark_filter=FourModeJob --benchmark_repetitions=3
 #include <algorithm>
+#include <chrono>
 #include <cstdlib>
 #include <string>
 #include <vector>
@@ -107,6 +108,42 @@ void BM_Jacobian(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_Jacobian)->Unit(benchmark::kMillisecond);
+
+// The Jacobian's cost over the residual's with the first k of calibrate_131_six.yaml's free
+// parameters (k = 3, 4, 6): one residual and one Jacobian evaluation per iteration, each timed;
+// the counter `ratio` is their quotient. With one Jet width (kJetWidth = 8) every k pays for 8
+// derivative channels; the speed issue's goal is ≤ 3 for 4 free parameters and ≤ 4 for 6.
+//   ./build/bench/bench_calibrate --benchmark_filter=JacobianRatio --benchmark_repetitions=5
+void BM_JacobianRatio(benchmark::State& state) {
+  const Setup& s = GetSetup();
+  if (!s.ok) return state.SkipWithError("setup failed (CWRU records in BEARINGCAL_DATA_DIR?)");
+  const size_t k = std::min<size_t>(state.range(0), s.free.size());
+  const std::vector<FreeParameter> free(s.free.begin(), s.free.begin() + k);
+  const std::vector<double> at(s.at.begin(), s.at.begin() + k);
+  std::vector<double> r, j;
+  std::string error;
+  double residual_s = 0, jacobian_s = 0;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    if (!EvaluateRecord(s.records[0], free, s.config.features, at, &r, nullptr, &error)) {
+      return state.SkipWithError(error.c_str());
+    }
+    const auto t1 = std::chrono::steady_clock::now();
+    if (!EvaluateRecord(s.records[0], free, s.config.features, at, &r, &j, &error)) {
+      return state.SkipWithError(error.c_str());
+    }
+    const auto t2 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(j.data());
+    residual_s += std::chrono::duration<double>(t1 - t0).count();
+    jacobian_s += std::chrono::duration<double>(t2 - t1).count();
+  }
+  state.counters["free"] = static_cast<double>(k);
+  state.counters["jet_width"] = kJetWidth;
+  state.counters["residual_ms"] = 1e3 * residual_s / state.iterations();
+  state.counters["jacobian_ms"] = 1e3 * jacobian_s / state.iterations();
+  state.counters["ratio"] = jacobian_s / residual_s;
+}
+BENCHMARK(BM_JacobianRatio)->ArgName("free")->Arg(3)->Arg(4)->Arg(6)->Unit(benchmark::kMillisecond);
 
 void BM_WholeFit(benchmark::State& state) {
   const Setup& s = GetSetup();
