@@ -111,8 +111,9 @@ BENCHMARK(BM_Jacobian)->Unit(benchmark::kMillisecond);
 
 // The Jacobian's cost over the residual's with the first k of calibrate_131_six.yaml's free
 // parameters (k = 3, 4, 6): one residual and one Jacobian evaluation per iteration, each timed;
-// the counter `ratio` is their quotient. With one Jet width (kJetWidth = 8) every k pays for 8
-// derivative channels; the speed issue's goal is ≤ 3 for 4 free parameters and ≤ 4 for 6.
+// the counter `ratio` is their quotient. With Jet 8 (kJetWidth) every k pays for 8
+// derivative channels, and a fit of at most 4 one pass of Jet4; the speed issue's goal is ≤ 3 for 4
+// free parameters and ≤ 4 for 6.
 //   ./build/bench/bench_calibrate --benchmark_filter=JacobianRatio --benchmark_repetitions=5
 void BM_JacobianRatio(benchmark::State& state) {
   const Setup& s = GetSetup();
@@ -138,7 +139,7 @@ void BM_JacobianRatio(benchmark::State& state) {
     jacobian_s += std::chrono::duration<double>(t2 - t1).count();
   }
   state.counters["free"] = static_cast<double>(k);
-  state.counters["jet_width"] = kJetWidth;
+  state.counters["jet_width"] = k <= static_cast<size_t>(kNarrowJetWidth) ? kNarrowJetWidth : kJetWidth;
   state.counters["residual_ms"] = 1e3 * residual_s / state.iterations();
   state.counters["jacobian_ms"] = 1e3 * jacobian_s / state.iterations();
   state.counters["ratio"] = jacobian_s / residual_s;
@@ -226,6 +227,36 @@ void BM_FourModeJob(benchmark::State& state) {
   state.counters["max_gap_db"] = gap;
 }
 BENCHMARK(BM_FourModeJob)->ArgName("continuation")->Arg(1)->Arg(0)->Iterations(1)->Unit(benchmark::kSecond);
+
+// The paper's own case as `bearingcal calibrate` runs it (calibrate_131.yaml: the resonator's
+// f_r, ζ_r, the load and the loss factor free, 4 parameters), its Jacobians in one pass of Jet4
+// (narrow:1, as shipped) or of Jet 8 (narrow:0, the before). The results are the same bit for bit.
+//   ./build/bench/bench_calibrate --benchmark_filter=NarrowJetJob --benchmark_repetitions=5
+void BM_NarrowJetJob(benchmark::State& state) {
+  const std::string path =
+      std::string(BEARINGCAL_SOURCE_DIR) + "/configs/calibrations/calibrate_131.yaml";
+  CalibrationConfig config;
+  std::string error;
+  if (!LoadCalibrationConfig(path, &config, &error)) return state.SkipWithError(error.c_str());
+  config.solve.narrow_jet = state.range(0) != 0;
+  JobFailure failure;
+  CalibrationJob prepared;
+  if (!PrepareCalibrationJob(config, {}, &prepared, &failure)) {
+    return state.SkipWithError(failure.message.c_str());
+  }
+  CalibrationJob job;
+  for (auto _ : state) {
+    job = prepared;
+    if (!RunCalibrationJob(&job, nullptr, &failure)) {
+      return state.SkipWithError(failure.message.c_str());
+    }
+  }
+  state.counters["free"] = static_cast<double>(job.free.size());
+  state.counters["model_jacobians"] = static_cast<double>(job.timing.model_jacobians);
+  for (const auto& [name, s] : job.timing.stage_wall_s) state.counters[name + "_s"] = s;
+  state.counters["cost"] = job.result.cost_final;
+}
+BENCHMARK(BM_NarrowJetJob)->ArgName("narrow")->Arg(1)->Arg(0)->Iterations(1)->Unit(benchmark::kSecond);
 
 }  // namespace
 }  // namespace bearingcal

@@ -65,8 +65,9 @@ class RecordEvaluator {
   RecordEvaluator(const CalibrationRecord& record, const std::vector<FreeParameter>& free,
                   const FeatureOptions& features,
                   std::function<bool(const std::vector<double>&)> inject_nan = nullptr,
-                  std::shared_ptr<EvaluationLog> log = nullptr, bool replay_bearing = true)
-      : record_(record), free_(free), features_(features),
+                  std::shared_ptr<EvaluationLog> log = nullptr, bool replay_bearing = true,
+                  bool narrow_jet = true)
+      : record_(record), free_(free), features_(features), narrow_jet_(narrow_jet),
         fault_hz_(ModelFaultHz(record.setup, features.family)),
         inject_nan_(std::move(inject_nan)), log_(std::move(log)) {
     for (size_t i = 0; i < free.size(); ++i) {
@@ -161,38 +162,52 @@ class RecordEvaluator {
       return true;
     }
     ++jacobians_computed_;
-    for (int first = 0; first < n; first += kJetWidth) {
-      std::vector<Jet> jv(n);
+    // The narrow Jet where it carries every free parameter in one pass, else passes of Jet 8.
+    if (narrow_jet_ && n <= kNarrowJetWidth) {
+      return JacobianPasses<Jet4>(z, values, residuals, jacobian, error);
+    }
+    return JacobianPasses<Jet>(z, values, residuals, jacobian, error);
+  }
+
+  // The residuals and the Jacobian in ⌈n / J::DIMENSION⌉ passes of J, each seeding the
+  // derivative channels of the next J::DIMENSION free parameters.
+  template <typename J>
+  bool JacobianPasses(const double* z, const std::vector<double>& values, double* residuals,
+                      double* jacobian, std::string* error) const {
+    constexpr int W = J::DIMENSION;
+    const int n = num_parameters(), m = num_residuals();
+    for (int first = 0; first < n; first += W) {
+      std::vector<J> jv(n);
       for (int i = 0; i < n; ++i) {
-        jv[i] = Jet(values[i]);
-        if (i >= first && i < first + kJetWidth) {
+        jv[i] = J(values[i]);
+        if (i >= first && i < first + W) {
           jv[i].v[i - first] = free_[i].Derivative(z[i]);
         }
       }
-      ModelParameters<Jet> p;
-      Jet gain;
+      ModelParameters<J> p;
+      J gain;
       ApplyParameters(free_, jv.data(), record_.base, record_.contact_stiffness_base, &p, &gain);
-      const Jet background = background_ >= 0 ? jv[background_] : Jet(0.0);
-      std::vector<Jet> f;
+      const J background = background_ >= 0 ? jv[background_] : J(0.0);
+      std::vector<J> f;
       for (int rz = 0; rz < realisations_; ++rz) {
-        SimulationResult<Jet> sim;
+        SimulationResult<J> sim;
         if (!Run(rz, p, &sim, error)) return false;
-        for (Jet& a : sim.acceleration) a *= gain;
-        std::vector<Jet> fr;
+        for (J& a : sim.acceleration) a *= gain;
+        std::vector<J> fr;
         if (!SimulatedFeatures(sim.acceleration, record_.features, features_, fault_hz_, &fr,
                                error, background)) {
           return false;
         }
-        if (f.empty()) f.assign(fr.size(), Jet(0.0));
+        if (f.empty()) f.assign(fr.size(), J(0.0));
         for (size_t i = 0; i < fr.size(); ++i) f[i] += fr[i] / double(realisations_);
       }
       if (inject_nan_ && inject_nan_(values)) {
-        for (Jet& v : f) v = Jet(std::numeric_limits<double>::quiet_NaN());
+        for (J& v : f) v = J(std::numeric_limits<double>::quiet_NaN());
       }
       for (int r = 0; r < m; ++r) {
         if (!ceres::isfinite(f[r])) return Fail(error, "a simulated feature is not finite");
         if (first == 0) residuals[r] = (measured_[r] - f[r].a) / sigma_[r];
-        for (int i = first; i < std::min(n, first + kJetWidth); ++i) {
+        for (int i = first; i < std::min(n, first + W); ++i) {
           jacobian[r * n + i] = -f[r].v[i - first] / sigma_[r];
         }
       }
@@ -209,6 +224,7 @@ class RecordEvaluator {
   const CalibrationRecord& record_;
   const std::vector<FreeParameter>& free_;
   const FeatureOptions& features_;
+  bool narrow_jet_ = true;
   double fault_hz_;
   std::function<bool(const std::vector<double>&)> inject_nan_;
   std::shared_ptr<EvaluationLog> log_;
@@ -382,7 +398,7 @@ class Problem {
     for (const CalibrationRecord& r : records) {
       evaluators_.push_back(
           std::make_shared<RecordEvaluator>(r, free, features, options.inject_nan, log_,
-                                            options.replay_bearing));
+                                            options.replay_bearing, options.narrow_jet));
     }
   }
 

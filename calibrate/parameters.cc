@@ -321,5 +321,10 @@ template void ApplyParameters<Jet>(const std::vector<FreeParameter>&,
                                                      const ModelParameters<double>&, double,
                                                      ModelParameters<Jet>*,
                                                      Jet*);
+template void ApplyParameters<Jet4>(const std::vector<FreeParameter>&,
+                                                     const Jet4*,
+                                                     const ModelParameters<double>&, double,
+                                                     ModelParameters<Jet4>*,
+                                                     Jet4*);
 
 }  // namespace bearingcal

@@ -155,6 +155,10 @@ extern template void ApplyParameters<Jet>(
     const std::vector<FreeParameter>&, const Jet*,
     const ModelParameters<double>&, double, ModelParameters<Jet>*,
     Jet*);
+extern template void ApplyParameters<Jet4>(
+    const std::vector<FreeParameter>&, const Jet4*,
+    const ModelParameters<double>&, double, ModelParameters<Jet4>*,
+    Jet4*);
 
 }  // namespace bearingcal
 

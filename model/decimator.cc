@@ -78,5 +78,6 @@ bool FirDecimator<T>::Push(const T& x) {
 
 template class FirDecimator<double>;
 template class FirDecimator<Jet>;
+template class FirDecimator<Jet4>;
 
 }  // namespace bearingcal

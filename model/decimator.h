@@ -50,6 +50,7 @@ class FirDecimator {
 
 extern template class FirDecimator<double>;
 extern template class FirDecimator<Jet>;
+extern template class FirDecimator<Jet4>;
 
 }  // namespace bearingcal
 

@@ -275,11 +275,15 @@ double DampingExcitation(const ModelSetup& setup);
 extern template struct ModelParameters<double>;
 extern template class BearingDynamics<double>;
 extern template class BearingDynamics<Jet>;
+extern template class BearingDynamics<Jet4>;
 extern template bool PrepareModel<double>(const ModelSetup&, const ModelParameters<double>&, double,
                                           PreparedModel<double>*, std::string*);
 extern template bool PrepareModel<Jet>(
     const ModelSetup&, const ModelParameters<Jet>&, double,
     PreparedModel<Jet>*, std::string*);
+extern template bool PrepareModel<Jet4>(
+    const ModelSetup&, const ModelParameters<Jet4>&, double,
+    PreparedModel<Jet4>*, std::string*);
 
 template <typename T>
 template <typename U>

@@ -5,7 +5,8 @@
 // `extern template` in their headers, so no other file compiles a Jet instantiation.
 //
 // kJetWidth is the number of free parameters one derivative pass carries; a fit with more free
-// parameters takes ceil(free / kJetWidth) passes (calibrate/calibration.cc, RecordEvaluator). The
+// parameters takes ceil(free / kJetWidth) passes, and one with at most kNarrowJetWidth takes one
+// pass of Jet4 (calibrate/calibration.cc, RecordEvaluator). Both are instantiated. The
 // model itself knows nothing of the solver: Jet is only a number type with derivative parts.
 //
 // ScalarValue: the value part of a double or a Jet, so that branches are taken on values only
@@ -19,6 +20,11 @@ namespace bearingcal {
 
 inline constexpr int kJetWidth = 8;
 using Jet = ceres::Jet<double, kJetWidth>;
+// The narrow Jet, for fits of at most kNarrowJetWidth free parameters: one pass that carries 4
+// derivative channels instead of 8 (BM_JacobianRatio: with Jet 8 a Jacobian costs 7.4 residuals
+// whether 3, 4 or 6 parameters are free).
+inline constexpr int kNarrowJetWidth = 4;
+using Jet4 = ceres::Jet<double, kNarrowJetWidth>;
 
 inline double ScalarValue(double x) { return x; }
 

@@ -473,11 +473,17 @@ template bool ReplayPath<double>(const SimulationResult<double>&, const ModelSet
 template bool ReplayPath<Jet>(const SimulationResult<double>&, const ModelSetup&,
                               const ModelParameters<Jet>&, const SimulationOptions&,
                               SimulationResult<Jet>*, std::string*);
+template bool ReplayPath<Jet4>(const SimulationResult<double>&, const ModelSetup&,
+                              const ModelParameters<Jet4>&, const SimulationOptions&,
+                              SimulationResult<Jet4>*, std::string*);
 template ModelParameters<double> ParameterValues<double>(const ModelParameters<double>&);
 template ModelParameters<double> ParameterValues<Jet>(const ModelParameters<Jet>&);
+template ModelParameters<double> ParameterValues<Jet4>(const ModelParameters<Jet4>&);
 template bool Simulate<double>(const ModelSetup&, const ModelParameters<double>&,
                                const SimulationOptions&, SimulationResult<double>*, std::string*);
 template bool Simulate<Jet>(const ModelSetup&, const ModelParameters<Jet>&,
                              const SimulationOptions&, SimulationResult<Jet>*, std::string*);
+template bool Simulate<Jet4>(const ModelSetup&, const ModelParameters<Jet4>&,
+                             const SimulationOptions&, SimulationResult<Jet4>*, std::string*);
 
 }  // namespace bearingcal

@@ -131,12 +131,20 @@ extern template bool Simulate<Jet>(const ModelSetup&,
                                                      const SimulationOptions&,
                                                      SimulationResult<Jet>*,
                                                      std::string*);
+extern template bool Simulate<Jet4>(const ModelSetup&,
+                                                     const ModelParameters<Jet4>&,
+                                                     const SimulationOptions&,
+                                                     SimulationResult<Jet4>*,
+                                                     std::string*);
 extern template bool ReplayPath<double>(const SimulationResult<double>&, const ModelSetup&,
                                         const ModelParameters<double>&, const SimulationOptions&,
                                         SimulationResult<double>*, std::string*);
 extern template bool ReplayPath<Jet>(const SimulationResult<double>&, const ModelSetup&,
                                      const ModelParameters<Jet>&, const SimulationOptions&,
                                      SimulationResult<Jet>*, std::string*);
+extern template bool ReplayPath<Jet4>(const SimulationResult<double>&, const ModelSetup&,
+                                     const ModelParameters<Jet4>&, const SimulationOptions&,
+                                     SimulationResult<Jet4>*, std::string*);
 
 }  // namespace bearingcal
 

@@ -317,16 +317,23 @@ template bool ComputeEnvelopeSpectrum<double>(const std::vector<double>&, double
 template bool ComputeEnvelopeSpectrum<Jet>(const std::vector<Jet>&, double,
                                             const EnvelopeOptions&, EnvelopeSpectrum<Jet>*,
                                             std::string*);
+template bool ComputeEnvelopeSpectrum<Jet4>(const std::vector<Jet4>&, double,
+                                            const EnvelopeOptions&, EnvelopeSpectrum<Jet4>*,
+                                            std::string*);
 template bool BandAnalyticSignal<double>(const std::vector<double>&, double, double, double,
                                          std::vector<std::complex<double>>*, double*,
                                          std::string*);
 template bool BandAnalyticSignal<Jet>(const std::vector<Jet>&, double, double, double,
                                        std::vector<std::complex<Jet>>*, double*, std::string*);
+template bool BandAnalyticSignal<Jet4>(const std::vector<Jet4>&, double, double, double,
+                                       std::vector<std::complex<Jet4>>*, double*, std::string*);
 template bool BandAnalyticSignal<double>(const std::vector<double>&, double,
                                          const EnvelopeOptions&,
                                          std::vector<std::complex<double>>*, double*,
                                          std::string*);
 template bool BandAnalyticSignal<Jet>(const std::vector<Jet>&, double, const EnvelopeOptions&,
                                        std::vector<std::complex<Jet>>*, double*, std::string*);
+template bool BandAnalyticSignal<Jet4>(const std::vector<Jet4>&, double, const EnvelopeOptions&,
+                                       std::vector<std::complex<Jet4>>*, double*, std::string*);
 
 }  // namespace bearingcal

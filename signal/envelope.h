@@ -150,12 +150,18 @@ extern template bool ComputeEnvelopeSpectrum<double>(const std::vector<double>&,
 extern template bool ComputeEnvelopeSpectrum<Jet>(
     const std::vector<Jet>&, double, const EnvelopeOptions&,
     EnvelopeSpectrum<Jet>*, std::string*);
+extern template bool ComputeEnvelopeSpectrum<Jet4>(
+    const std::vector<Jet4>&, double, const EnvelopeOptions&,
+    EnvelopeSpectrum<Jet4>*, std::string*);
 extern template bool BandAnalyticSignal<double>(const std::vector<double>&, double, double, double,
                                                 std::vector<std::complex<double>>*, double*,
                                                 std::string*);
 extern template bool BandAnalyticSignal<Jet>(
     const std::vector<Jet>&, double, double, double,
     std::vector<std::complex<Jet>>*, double*, std::string*);
+extern template bool BandAnalyticSignal<Jet4>(
+    const std::vector<Jet4>&, double, double, double,
+    std::vector<std::complex<Jet4>>*, double*, std::string*);
 extern template bool BandAnalyticSignal<double>(const std::vector<double>&, double,
                                                 const EnvelopeOptions&,
                                                 std::vector<std::complex<double>>*, double*,
@@ -163,6 +169,9 @@ extern template bool BandAnalyticSignal<double>(const std::vector<double>&, doub
 extern template bool BandAnalyticSignal<Jet>(
     const std::vector<Jet>&, double, const EnvelopeOptions&,
     std::vector<std::complex<Jet>>*, double*, std::string*);
+extern template bool BandAnalyticSignal<Jet4>(
+    const std::vector<Jet4>&, double, const EnvelopeOptions&,
+    std::vector<std::complex<Jet4>>*, double*, std::string*);
 
 }  // namespace bearingcal
 

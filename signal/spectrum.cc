@@ -275,5 +275,7 @@ std::vector<T> CepstrumPrewhiten(const std::vector<T>& x) {
 template std::vector<double> CepstrumPrewhiten<double>(const std::vector<double>& x);
 template std::vector<Jet> CepstrumPrewhiten<Jet>(
     const std::vector<Jet>& x);
+template std::vector<Jet4> CepstrumPrewhiten<Jet4>(
+    const std::vector<Jet4>& x);
 
 }  // namespace bearingcal

@@ -112,6 +112,8 @@ std::vector<T> CepstrumPrewhiten(const std::vector<T>& x);
 extern template std::vector<double> CepstrumPrewhiten<double>(const std::vector<double>& x);
 extern template std::vector<Jet> CepstrumPrewhiten<Jet>(
     const std::vector<Jet>& x);
+extern template std::vector<Jet4> CepstrumPrewhiten<Jet4>(
+    const std::vector<Jet4>& x);
 
 }  // namespace bearingcal
 

@@ -232,6 +232,42 @@ TEST_F(TwinFixture, AutodiffJacobianMatchesCentralDifferences) {
   }
 }
 
+// Two free parameters take one pass of the narrow Jet (Jet4); the same two with three more at
+// their model values (5 free) take one pass of Jet 8. The model is the same but for rounding (the
+// extra parameters pass through z = ln(value) and back, an ulp off their model values), so the
+// residuals and the two columns agree to 1e-9 (measured: 3e-12 relative). Catches: a narrow pass seeding
+// the wrong channel or parameter, a narrow path that fills only part of the Jacobian, and a
+// width chosen as narrow for five parameters (its columns 3-5 would stay unset).
+TEST_F(TwinFixture, TheNarrowJetGivesTheWideJetsDerivatives) {
+  const double c = run_.params.shaft_damping_n_s_per_m, load = run_.params.radial_load_n;
+  std::vector<FreeParameter> wide = truth_;
+  wide.push_back(Free("sensor_gain", 1.0, 0.1, 10));
+  wide.push_back(Free("shaft_damping", c, 0.1 * c, 10 * c));
+  wide.push_back(Free("radial_load", load, 0.1 * load, 10 * load));
+  const std::vector<double> at2 = {3300.0, 0.06}, at5 = {3300.0, 0.06, 1.0, c, load};
+  std::vector<double> r2, j2, r5, j5;
+  std::string error;
+  ASSERT_TRUE(EvaluateRecord(record_, truth_, features_, at2, &r2, &j2, &error)) << error;
+  ASSERT_TRUE(EvaluateRecord(record_, wide, features_, at5, &r5, &j5, &error)) << error;
+  ASSERT_EQ(r2.size(), r5.size());
+  const size_t m = r2.size();
+  ASSERT_EQ(j2.size(), m * 2);
+  ASSERT_EQ(j5.size(), m * 5);
+  double scale = 0;
+  for (double v : j2) scale = std::max(scale, std::abs(v));
+  ASSERT_GT(scale, 0.0);
+  for (size_t k = 0; k < m; ++k) {
+    EXPECT_NEAR(r2[k], r5[k], 1e-9 * (1 + std::abs(r5[k]))) << "residual " << k;
+    for (size_t i = 0; i < 2; ++i) {
+      EXPECT_NEAR(j2[k * 2 + i], j5[k * 5 + i], 1e-9 * scale) << "residual " << k << " column " << i;
+    }
+  }
+  // The wide fit's own columns are filled: the gain moves every line level.
+  double gain_column = 0;
+  for (size_t k = 0; k < m; ++k) gain_column = std::max(gain_column, std::abs(j5[k * 5 + 2]));
+  EXPECT_GT(gain_column, 0.0);
+}
+
 TEST_F(TwinFixture, GradientCheckerAcceptsTheFullResidual) {
   // ceres::GradientChecker compares the autodiff Jacobian of the whole residual (model, RK4,
   // envelope, features) with its own central differences.
