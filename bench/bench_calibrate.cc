@@ -162,28 +162,46 @@ void BM_WholeFit(benchmark::State& state) {
 }
 BENCHMARK(BM_WholeFit)->Iterations(1)->Unit(benchmark::kSecond);
 
+// The shipped calibration config `name` (configs/calibrations/), loaded and changed by `edit`,
+// run as `bearingcal calibrate` runs it (without reading and writing reports) once per
+// iteration of `state`; false, with the state marked as skipped, if it cannot be.
+template <typename Edit>
+bool RunShippedJob(benchmark::State& state, const std::string& name, Edit edit,
+                   CalibrationJob* job) {
+  const std::string path = std::string(BEARINGCAL_SOURCE_DIR) + "/configs/calibrations/" + name;
+  CalibrationConfig config;
+  std::string error;
+  if (!LoadCalibrationConfig(path, &config, &error)) {
+    state.SkipWithError(error.c_str());
+    return false;
+  }
+  edit(config);
+  JobFailure failure;
+  CalibrationJob prepared;
+  if (!PrepareCalibrationJob(config, {}, &prepared, &failure)) {
+    state.SkipWithError(failure.message.c_str());
+    return false;
+  }
+  for (auto _ : state) {
+    *job = prepared;
+    if (!RunCalibrationJob(job, nullptr, &failure)) {
+      state.SkipWithError(failure.message.c_str());
+      return false;
+    }
+  }
+  return true;
+}
+
 void BM_PathJob(benchmark::State& state) {
   static const char* kConfigs[] = {"calibrate_131_path.yaml", "calibrate_130_133_path.yaml"};
   const bool memo = state.range(1) != 0;
   const bool replay = state.range(2) != 0;
-  const std::string path = std::string(BEARINGCAL_SOURCE_DIR) + "/configs/calibrations/" +
-                           kConfigs[state.range(0)];
-  CalibrationConfig config;
-  std::string error;
-  if (!LoadCalibrationConfig(path, &config, &error)) return state.SkipWithError(error.c_str());
-  config.solve.evaluation_memo = memo;
-  config.solve.replay_bearing = replay;
-  JobFailure failure;
-  CalibrationJob prepared;
-  if (!PrepareCalibrationJob(config, {}, &prepared, &failure)) {
-    return state.SkipWithError(failure.message.c_str());
-  }
   CalibrationJob job;
-  for (auto _ : state) {
-    job = prepared;
-    if (!RunCalibrationJob(&job, nullptr, &failure)) {
-      return state.SkipWithError(failure.message.c_str());
-    }
+  if (!RunShippedJob(state, kConfigs[state.range(0)], [&](CalibrationConfig& c) {
+        c.solve.evaluation_memo = memo;
+        c.solve.replay_bearing = replay;
+      }, &job)) {
+    return;
   }
   state.counters["records"] = static_cast<double>(job.records.size());
   state.counters["grid_points"] = static_cast<double>(job.jitter_profile.size());
@@ -200,23 +218,11 @@ BENCHMARK(BM_PathJob)
     ->Unit(benchmark::kSecond);
 
 void BM_FourModeJob(benchmark::State& state) {
-  const std::string path = std::string(BEARINGCAL_SOURCE_DIR) +
-                           "/configs/calibrations/calibrate_130_133_path4.yaml";
-  CalibrationConfig config;
-  std::string error;
-  if (!LoadCalibrationConfig(path, &config, &error)) return state.SkipWithError(error.c_str());
-  config.grid_continuation = state.range(0) != 0;
-  JobFailure failure;
-  CalibrationJob prepared;
-  if (!PrepareCalibrationJob(config, {}, &prepared, &failure)) {
-    return state.SkipWithError(failure.message.c_str());
-  }
+  const bool continuation = state.range(0) != 0;
   CalibrationJob job;
-  for (auto _ : state) {
-    job = prepared;
-    if (!RunCalibrationJob(&job, nullptr, &failure)) {
-      return state.SkipWithError(failure.message.c_str());
-    }
+  if (!RunShippedJob(state, "calibrate_130_133_path4.yaml",
+                     [&](CalibrationConfig& c) { c.grid_continuation = continuation; }, &job)) {
+    return;
   }
   state.counters["fits"] = job.timing.fits;
   state.counters["model_jacobians"] = static_cast<double>(job.timing.model_jacobians);
@@ -233,23 +239,11 @@ BENCHMARK(BM_FourModeJob)->ArgName("continuation")->Arg(1)->Arg(0)->Iterations(1
 // (narrow:1, as shipped) or of Jet 8 (narrow:0, the before). The results are the same bit for bit.
 //   ./build/bench/bench_calibrate --benchmark_filter=NarrowJetJob --benchmark_repetitions=5
 void BM_NarrowJetJob(benchmark::State& state) {
-  const std::string path =
-      std::string(BEARINGCAL_SOURCE_DIR) + "/configs/calibrations/calibrate_131.yaml";
-  CalibrationConfig config;
-  std::string error;
-  if (!LoadCalibrationConfig(path, &config, &error)) return state.SkipWithError(error.c_str());
-  config.solve.narrow_jet = state.range(0) != 0;
-  JobFailure failure;
-  CalibrationJob prepared;
-  if (!PrepareCalibrationJob(config, {}, &prepared, &failure)) {
-    return state.SkipWithError(failure.message.c_str());
-  }
+  const bool narrow = state.range(0) != 0;
   CalibrationJob job;
-  for (auto _ : state) {
-    job = prepared;
-    if (!RunCalibrationJob(&job, nullptr, &failure)) {
-      return state.SkipWithError(failure.message.c_str());
-    }
+  if (!RunShippedJob(state, "calibrate_131.yaml",
+                     [&](CalibrationConfig& c) { c.solve.narrow_jet = narrow; }, &job)) {
+    return;
   }
   state.counters["free"] = static_cast<double>(job.free.size());
   state.counters["model_jacobians"] = static_cast<double>(job.timing.model_jacobians);

@@ -230,6 +230,26 @@ TEST(PathScanTest, TheFrequencyScanBringsAStartOneHumpOffBack) {
   EXPECT_NEAR(job.result.parameters[3].value, 3345.0, 0.005 * 3345.0);
 }
 
+// calibrate_130_132_predict_path4.yaml as the spread tests below measured it: no validation
+// records, the spectrum over 2-4.4 kHz in 16 bands (the shipped config now starts at 1.5 kHz), 6
+// multi-starts, 2 full runs of at most 30 iterations, no attribution draws.
+CalibrationConfig Path4On130And132() {
+  const std::string path = std::string(BEARINGCAL_SOURCE_DIR) +
+                           "/configs/calibrations/calibrate_130_132_predict_path4.yaml";
+  CalibrationConfig config;
+  std::string error;
+  EXPECT_TRUE(LoadCalibrationConfig(path, &config, &error)) << error;
+  config.validation_records.clear();
+  config.features.psd_bands = 16;
+  config.features.psd_lo_hz = 2000;
+  config.features.psd_hi_hz = 4400;
+  config.solve.starts = 6;
+  config.solve.refine = 2;
+  config.solve.max_iterations = 30;
+  config.solve.attribution_draws = 0;
+  return config;
+}
+
 // calibration.cage_speed_sd_per_record on real records: 130 (0 hp) and 132 (2 hp) with the
 // drive end's four-mode path (its spectrum over 2-4.4 kHz), the shared grid 0.1 and 1 %, then each record's own spread. 132's
 // harmonics fall faster than 130's (H1 − H5: 29.6 against 24.7 dB in the common band), and the
@@ -243,22 +263,9 @@ TEST(SpreadPerRecordTest, EachRecordKeepsTheSpreadThatLowersTheJointCost) {
       GTEST_SKIP() << "no CWRU record " << r << " in " << DataDir();
     }
   }
-  const std::string path = std::string(BEARINGCAL_SOURCE_DIR) +
-                           "/configs/calibrations/calibrate_130_132_predict_path4.yaml";
-  CalibrationConfig config;
-  std::string error;
-  ASSERT_TRUE(LoadCalibrationConfig(path, &config, &error)) << error;
-  config.validation_records.clear();
-  // The spectrum over 2-4.4 kHz in 16 bands, as measured (the shipped config now starts at 1.5 kHz).
-  config.features.psd_bands = 16;
-  config.features.psd_lo_hz = 2000;
-  config.features.psd_hi_hz = 4400;
+  CalibrationConfig config = Path4On130And132();
   config.cage_speed_sd_grid = {0.001, 0.01};
   config.cage_speed_sd_per_record = true;
-  config.solve.starts = 6;
-  config.solve.refine = 2;
-  config.solve.max_iterations = 30;
-  config.solve.attribution_draws = 0;
   CalibrationJob job;
   JobFailure failure;
   ASSERT_TRUE(PrepareCalibrationJob(config, {}, &job, &failure)) << failure.message;
@@ -333,21 +340,9 @@ TEST(GridContinuationTest, LaterPointsStartFromTheBestFitSoFar) {
       GTEST_SKIP() << "no CWRU record " << r << " in " << DataDir();
     }
   }
-  const std::string path = std::string(BEARINGCAL_SOURCE_DIR) +
-                           "/configs/calibrations/calibrate_130_132_predict_path4.yaml";
-  CalibrationConfig config;
-  std::string error;
-  ASSERT_TRUE(LoadCalibrationConfig(path, &config, &error)) << error;
-  config.validation_records.clear();
-  config.features.psd_bands = 16;  // the spectrum over 2-4.4 kHz, as measured
-  config.features.psd_lo_hz = 2000;
-  config.features.psd_hi_hz = 4400;
+  CalibrationConfig config = Path4On130And132();
   config.cage_speed_sd_grid = {0.01, 0.001};
   config.cage_speed_sd_per_record = false;
-  config.solve.starts = 6;
-  config.solve.refine = 2;
-  config.solve.max_iterations = 30;
-  config.solve.attribution_draws = 0;
   CalibrationJob full, cont;
   JobFailure failure;
   config.grid_continuation = false;
