@@ -14,6 +14,7 @@
 //   ./build/bench/bench_model --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <memory>
@@ -232,6 +233,157 @@ const PreparedCase<T>& Case() {
   return instance;
 }
 
+// One simulated second of the 12 kHz case by Simulate's RK4 loop (dual rate: the fine step in the
+// output periods next to a defect edge; decimation of ÿ_b), with the kernels of today
+// (reference:0, BallKinematics::Evaluate, BearingDynamics::Derivatives, FirDecimator) or the ones
+// they replaced (reference:1, EvaluateReference, DerivativesReference and ReferenceDecimator, the
+// decimator as it was), side by side in one run:
+// the issue's before/after for the step. The loop is Simulate's, written out here so that both
+// kernels run in it; BM_SimulateDouble times Simulate itself. "max_rel_diff" is the largest
+// |a − b| / max|b| between the two kernels' signals.
+// FirDecimator<double>::Push as it was before issue 13 (a division per sample for the ring slot,
+// one chain of additions), for the reference kernel.
+class ReferenceDecimator {
+ public:
+  ReferenceDecimator(std::vector<double> taps, int factor, long first_center)
+      : taps_(std::move(taps)), ring_(2 * taps_.size(), 0.0), factor_(factor),
+        next_center_(first_center) {}
+  bool Push(double x) {
+    ++index_;
+    const size_t n = taps_.size();
+    const size_t w = static_cast<size_t>(index_ % static_cast<long>(n));
+    ring_[w] = x;
+    ring_[w + n] = x;
+    if (index_ != next_center_ + static_cast<long>(n / 2)) return false;
+    const double* window = ring_.data() + w + 1;
+    double acc = 0.0;
+    for (size_t i = 0; i < n; ++i) acc += taps_[i] * window[i];
+    output_ = acc;
+    next_center_ += factor_;
+    return true;
+  }
+  double output() const { return output_; }
+  int delay() const { return static_cast<int>(taps_.size() / 2); }
+
+ private:
+  std::vector<double> taps_;
+  std::vector<double> ring_;
+  int factor_;
+  long next_center_;
+  long index_ = -1;
+  double output_ = 0.0;
+};
+
+struct KernelRun {
+  std::vector<double> signal;
+  long steps = 0;
+};
+
+template <bool kReference>
+bool RunKernelSecond(const PreparedCase<double>& pc, KernelRun* run) {
+  const SimulationOptions options;
+  const int mc = pc.step.coarse_steps_per_sample;
+  const int mf = pc.step.steps_per_sample;
+  const int stride = mf / mc;
+  const double t_out = 1.0 / options.output_fs_hz;
+  const long transient_samples = static_cast<long>(std::ceil(options.transient_s / t_out - 1e-9));
+  const long samples = std::lround(options.duration_s * options.output_fs_hz);
+  std::conditional_t<kReference, ReferenceDecimator, FirDecimator<double>> decimator(
+      DesignAntiAliasFilter(mc, options.antialias_passband_fraction,
+                            options.antialias_attenuation_db),
+      mc, transient_samples * mc);
+  const long last_index = transient_samples * mc + (samples - 1) * mc + decimator.delay();
+  const long periods = last_index / mc + 1;
+  BallKinematics kin(pc.setup, (periods + 1) * t_out);
+  std::vector<char> fine(periods, stride > 1 ? 0 : 1);
+  for (double b : kin.DefectBreakpoints(0.0, (periods + 1) * t_out)) {
+    const long k = static_cast<long>(std::floor(b / t_out));
+    for (long q = k - 1; q <= k + 1; ++q) {
+      if (q >= 0 && q < periods) fine[q] = 1;
+    }
+  }
+  BearingDynamics<double> dyn(pc.setup, pc.params, pc.prepared.derived);
+  KinematicFrame frames[3];
+  KinematicFrame* frame_a = &frames[0];
+  KinematicFrame* frame_mid = &frames[1];
+  KinematicFrame* frame_b = &frames[2];
+  const auto evaluate = [&](double tt, KinematicFrame* fr) {
+    if constexpr (kReference) {
+      kin.EvaluateReference(tt, fr);
+    } else {
+      kin.Evaluate(tt, fr);
+    }
+  };
+  evaluate(0.0, frame_a);
+  double t = 0.0, h = t_out / mc;
+  auto system = [&](double tt, const StateVector<double>& xs, StateVector<double>* d) {
+    const double rel = tt - t;
+    const KinematicFrame* fr = rel < 0.25 * h ? frame_a : (rel < 0.75 * h ? frame_mid : frame_b);
+    if constexpr (kReference) {
+      dyn.DerivativesReference(*fr, xs, d);
+    } else {
+      dyn.Derivatives(*fr, xs, d);
+    }
+  };
+  StateVector<double> x = pc.prepared.initial_state;
+  StateVector<double> k1;
+  run->signal.clear();
+  run->signal.reserve(samples);
+  run->steps = 0;
+  for (long k = 0; k < periods; ++k) {
+    const int n_steps = fine[k] ? mf : mc;
+    const int push_every = fine[k] ? stride : 1;
+    h = t_out / n_steps;
+    for (int s = 0; s < n_steps; ++s) {
+      t = k * t_out + s * h;
+      evaluate(t + 0.5 * h, frame_mid);
+      evaluate(t + h, frame_b);
+      Rk4Step(system, t, h, &x, &k1);
+      ++run->steps;
+      if (s % push_every == 0 && decimator.Push(dyn.SensorAcceleration(k1))) {
+        run->signal.push_back(decimator.output());
+      }
+      std::swap(frame_a, frame_b);
+    }
+  }
+  return std::isfinite(x.sum());
+}
+
+void BM_SimulateKernel(benchmark::State& state) {
+  const PreparedCase<double>& pc = Case<double>();
+  if (!pc.ok) {
+    state.SkipWithError(pc.error.c_str());
+    return;
+  }
+  const bool reference = state.range(0) == 1;
+  KernelRun run, other;
+  for (auto _ : state) {
+    const bool ok = reference ? RunKernelSecond<true>(pc, &run) : RunKernelSecond<false>(pc, &run);
+    benchmark::DoNotOptimize(run.signal.data());
+    benchmark::ClobberMemory();
+    if (!ok) {
+      state.SkipWithError("the kernel run diverged");
+      return;
+    }
+  }
+  if (reference) {
+    RunKernelSecond<false>(pc, &other);
+  } else {
+    RunKernelSecond<true>(pc, &other);
+  }
+  double diff = 0.0, scale = 0.0;
+  for (size_t i = 0; i < run.signal.size() && i < other.signal.size(); ++i) {
+    diff = std::max(diff, std::fabs(run.signal[i] - other.signal[i]));
+    scale = std::max(scale, std::fabs(other.signal[i]));
+  }
+  state.counters["integration_steps"] = static_cast<double>(run.steps);
+  state.counters["samples"] = static_cast<double>(run.signal.size());
+  state.counters["max_rel_diff"] = scale > 0.0 ? diff / scale : 0.0;
+}
+BENCHMARK(BM_SimulateKernel)->Arg(0)->Arg(1)->ArgName("reference")->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+
 // The per-run setup Simulate does before integrating: PrepareModel (static equilibrium, film) for
 // T, and for Jets once more on the values, then ChooseStep (linearisation and its eigenvalues).
 template <typename T>
@@ -310,8 +462,10 @@ BENCHMARK(BM_ContactForces)->Unit(benchmark::kNanosecond);
 void BM_ContactForcesJet8(benchmark::State& state) { ContactForcesBenchmark<Jet>(state); }
 BENCHMARK(BM_ContactForcesJet8)->Unit(benchmark::kNanosecond);
 
-// BallKinematics::Evaluate at times along a cage revolution (9 balls, defect drop, jitter table).
+// BallKinematics::Evaluate at times along a cage revolution (9 balls, defect drop, jitter table);
+// reference:1 the direct per-ball formula it replaced (EvaluateReference), in the same run.
 void BM_KinematicsFrame(benchmark::State& state) {
+  const bool reference = state.range(0) == 1;
   const PreparedCase<double>& pc = Case<double>();
   if (!pc.ok) {
     state.SkipWithError(pc.error.c_str());
@@ -322,13 +476,17 @@ void BM_KinematicsFrame(benchmark::State& state) {
   KinematicFrame frame;
   int i = 0;
   for (auto _ : state) {
-    pc.kin->Evaluate(times[i], &frame);
+    if (reference) {
+      pc.kin->EvaluateReference(times[i], &frame);
+    } else {
+      pc.kin->Evaluate(times[i], &frame);
+    }
     benchmark::DoNotOptimize(&frame);
     benchmark::ClobberMemory();
     i = (i + 1) & (kFrames - 1);
   }
 }
-BENCHMARK(BM_KinematicsFrame)->Unit(benchmark::kNanosecond);
+BENCHMARK(BM_KinematicsFrame)->Arg(0)->Arg(1)->ArgName("reference")->Unit(benchmark::kNanosecond);
 
 // One RK4 step as Simulate takes it: two kinematics frames (mid, end; the start frame is the
 // previous end), four Derivatives and the RK4 arithmetic. Arg 0: the coarse step, 1: the fine one.

@@ -57,21 +57,31 @@ FirDecimator<T>::FirDecimator(std::vector<double> taps, int factor, long first_c
       ring_(2 * taps_.size(), T(0.0)),
       factor_(factor),
       next_center_(first_center),
+      slot_(taps_.size() - 1),
       output_(0.0) {}
 
 template <typename T>
 bool FirDecimator<T>::Push(const T& x) {
   ++index_;
   const size_t n = taps_.size();
-  const size_t w = static_cast<size_t>(index_ % static_cast<long>(n));
+  slot_ = slot_ + 1 == n ? 0 : slot_ + 1;  // index_ mod n, without a division per sample
+  const size_t w = slot_;
   ring_[w] = x;
   ring_[w + n] = x;
   if (index_ != next_center_ + delay()) return false;
-  // Samples x[index−n+1 .. index] sit at ring_[w+1 .. w+n]; the taps are symmetric.
+  // Samples x[index−n+1 .. index] sit at ring_[w+1 .. w+n]; the taps are symmetric. Four partial
+  // sums (taps i ≡ 0, 1, 2, 3 mod 4) break the chain of dependent additions.
   const T* window = ring_.data() + w + 1;
-  T acc(0.0);
-  for (size_t i = 0; i < n; ++i) acc += taps_[i] * window[i];
-  output_ = acc;
+  T acc0(0.0), acc1(0.0), acc2(0.0), acc3(0.0);
+  size_t i = 0;
+  for (; i + 4 <= n; i += 4) {
+    acc0 += taps_[i] * window[i];
+    acc1 += taps_[i + 1] * window[i + 1];
+    acc2 += taps_[i + 2] * window[i + 2];
+    acc3 += taps_[i + 3] * window[i + 3];
+  }
+  for (; i < n; ++i) acc0 += taps_[i] * window[i];
+  output_ = (acc0 + acc1) + (acc2 + acc3);
   next_center_ += factor_;
   return true;
 }

@@ -44,6 +44,7 @@ class FirDecimator {
   std::vector<T> ring_;  // each sample stored twice, so a window is contiguous
   int factor_;
   long next_center_;
+  size_t slot_;  // index_ mod N: where the newest sample sits in ring_
   long index_ = -1;
   T output_;
 };

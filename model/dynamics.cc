@@ -13,6 +13,8 @@ namespace bearingcal {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kTwoPi = 2.0 * kPi;
+// How far (rad of cage phase) Evaluate rotates a frame's anchor before it takes cos and sin anew.
+constexpr double kAnchorReach = 0.02;
 
 double Wrap2Pi(double x) { return x - kTwoPi * std::floor(x / kTwoPi); }
 
@@ -232,9 +234,111 @@ BallKinematics::BallKinematics(const ModelSetup& setup, double horizon_s) : setu
       offset_sin_[idx] = std::sin(a);
     }
   }
+  for (int j = 0; j < z; ++j) ball_fraction_[j] = static_cast<double>(j) / z;
+  inverse_spacing_ = z / kTwoPi;
 }
 
 void BallKinematics::Evaluate(double t, KinematicFrame* f) const {
+  // EvaluateReference's arithmetic on every value it writes but the cage angle's cos and sin
+  // (rotated from the frame's anchor, within a few 1e-16 of it; the tests compare), without its
+  // per-ball work: the jitter revolution changes at one ball index for all balls, so
+  // the balls are two contiguous runs of the offset table; the three balls next to a race defect
+  // are found without integer division or a libm call.
+  const int z = setup_.geometry.num_balls;
+  f->time_s = t;
+  f->num_balls = z;
+  const double phase = CagePhase(t);
+  const double base = setup_.initial_cage_angle_rad + phase;
+  // cos and sin of the cage angle: the frame's anchor (an earlier evaluation into it) rotated by
+  // the phase advanced since, d, by the Taylor series of cos d and sin d (truncation below
+  // 1e-20 for |d| <= kAnchorReach), or exactly, which re-anchors the frame.
+  double c0, s0;
+  const double d = phase - f->anchor_phase_rad;  // NaN without an anchor
+  if (std::fabs(d) <= kAnchorReach) {
+    const double d2 = d * d;
+    constexpr double k3 = 1.0 / 6.0, k5 = 1.0 / 20.0, k7 = 1.0 / 42.0;
+    constexpr double k2 = 0.5, k4 = 1.0 / 12.0, k6 = 1.0 / 30.0, k8 = 1.0 / 56.0;
+    const double sd = d * (1.0 - d2 * k3 * (1.0 - d2 * k5 * (1.0 - d2 * k7)));
+    const double cd = 1.0 - d2 * k2 * (1.0 - d2 * k4 * (1.0 - d2 * k6 * (1.0 - d2 * k8)));
+    c0 = f->anchor_cos * cd - f->anchor_sin * sd;
+    s0 = f->anchor_sin * cd + f->anchor_cos * sd;
+  } else {
+    c0 = std::cos(base);
+    s0 = std::sin(base);
+    f->anchor_phase_rad = phase;
+    f->anchor_cos = c0;
+    f->anchor_sin = s0;
+  }
+  int j_switch = z;  // balls [0, j_switch) use row_lo, [j_switch, z) row_hi
+  size_t row_lo = 0, row_hi = 0;
+  if (revolutions_ > 1) {
+    const double x = (base - setup_.initial_cage_angle_rad - 0.5 * kPi) / kTwoPi;
+    const double x_floor = std::floor(x);
+    const double x_frac = x - x_floor;
+    const int n0 = static_cast<int>(x_floor) + 1;
+    j_switch = 0;
+    while (j_switch < z && !(x_frac + ball_fraction_[j_switch] >= 1.0)) ++j_switch;
+    row_lo = static_cast<size_t>(std::clamp(n0, 0, revolutions_ - 1)) * z;
+    row_hi = static_cast<size_t>(std::clamp(n0 + 1, 0, revolutions_ - 1)) * z;
+  }
+  const auto rotate = [&](size_t row, int j0, int j1) {
+    const double* oc = offset_cos_.data() + row;
+    const double* os = offset_sin_.data() + row;
+    for (int j = j0; j < j1; ++j) {
+      f->cos_theta[j] = c0 * oc[j] - s0 * os[j];
+      f->sin_theta[j] = s0 * oc[j] + c0 * os[j];
+    }
+  };
+  rotate(row_lo, 0, j_switch);
+  rotate(row_hi, j_switch, z);
+  if (setup_.load_zone_mask) {
+    for (int j = 0; j < z; ++j) f->may_load[j] = f->sin_theta[j] <= 0.0;
+  } else {
+    std::fill_n(f->may_load.begin(), z, true);
+  }
+  std::fill_n(f->defect_drop.begin(), z, 0.0);
+  const DefectLocation loc = setup_.defect.location;
+  if (loc == DefectLocation::kNone) return;
+  const DefectProfile profile = setup_.defect.profile;
+  const double entry = setup_.defect.entry_fraction;
+  const double window = defect_.window_rad;
+  if (loc == DefectLocation::kBall) {
+    const double spin = setup_.defect.angle_rad + spin_rad_s_ * t;
+    const double uo = Wrap2Pi(spin);
+    const double ui = Wrap2Pi(spin - kPi);
+    if (uo <= window) {
+      f->defect_drop[0] = DefectProfileValue(profile, entry, uo / window, &defect_);
+    } else if (ui <= window) {
+      f->defect_drop[0] =
+          defect_.inner_to_outer_depth_ratio *
+          DefectProfileValue(profile, entry, ui / window, &defect_);
+    }
+    return;
+  }
+  const double defect_now =
+      setup_.defect.angle_rad + (loc == DefectLocation::kInnerRace ? shaft_rad_s_ * t : 0.0);
+  const double rel = Wrap2Pi(defect_now - base);  // in [0, 2π]
+  // The nominal ball nearest the defect: any of two at a tie will do, as a ball within the
+  // window (far narrower than the spacing) is next to both.
+  int nearest = static_cast<int>(rel * inverse_spacing_ + 0.5);
+  if (nearest >= z) nearest -= z;
+  for (int k = -1; k <= 1; ++k) {
+    int j = nearest + k;
+    if (j < 0) j += z;
+    if (j >= z) j -= z;
+    const size_t idx = (j < j_switch ? row_lo : row_hi) + j;
+    double u = offset_rad_[idx] - rel;
+    if (u < 0.0) u += kTwoPi;
+    if (u >= kTwoPi) u -= kTwoPi;
+    if (u > window) continue;
+    const double xi = loc == DefectLocation::kOuterRace ? u / window : (window - u) / window;
+    f->defect_drop[j] = DefectProfileValue(profile, entry, xi, &defect_);
+  }
+}
+
+// The direct formula, per ball (the kernel before the issue-13 work): the reference Evaluate is
+// tested and benchmarked against.
+void BallKinematics::EvaluateReference(double t, KinematicFrame* f) const {
   const int z = setup_.geometry.num_balls;
   f->time_s = t;
   f->num_balls = z;
@@ -425,7 +529,10 @@ BearingDynamics<T>::BearingDynamics(const ModelSetup& setup, const ModelParamete
     : setup_(setup),
       params_(params),
       derived_(derived),
-      gravity_(setup.gravity ? kStandardGravity : 0.0) {
+      gravity_(setup.gravity ? kStandardGravity : 0.0),
+      inverse_shaft_mass_(1.0 / params.shaft_mass_kg),
+      inverse_pedestal_mass_(1.0 / params.pedestal_mass_kg),
+      inverse_resonator_mass_(1.0 / params.resonator_mass_kg) {
   // How much overlap the film can add: the precheck in Derivatives skips balls beyond it.
   if (setup.film_model == FilmModel::kReferenceLoad) {
     film_reach_m_ = ScalarValue(derived.film_thickness_m);
@@ -473,6 +580,100 @@ T BearingDynamics<T>::BallLoad(const T& delta_geom, const T& rate) const {
 template <typename T>
 void BearingDynamics<T>::Derivatives(const KinematicFrame& f, const StateVector<T>& x,
                                      StateVector<T>* dxdt, ContactForces<T>* forces) const {
+  // DerivativesReference with the masses' reciprocals taken once (BearingDynamics' constructor):
+  // a product for a quotient, so the accelerations may differ from it in the last bit.
+  const ModelParameters<T>& p = params_;
+  const T dx = x[kXs] - x[kXp];
+  const T dy = x[kYs] - x[kYp];
+  const T dvx = x[kVxs] - x[kVxp];
+  const T dvy = x[kVys] - x[kVyp];
+  const T base = -p.radial_clearance_m;
+  const T& depth = p.defect_depth_m;
+  const T& mu = p.friction_coefficient;
+  const double dx_v = ScalarValue(dx), dy_v = ScalarValue(dy);
+  // Pass 1, on values only (vectorisable): the overlap of every ball including the film's reach.
+  const double base_v = ScalarValue(base) + film_reach_m_;
+  const double depth_v = ScalarValue(depth);
+  const int z = f.num_balls;
+  std::array<double, kMaxBalls> overlap;
+  for (int j = 0; j < z; ++j) {
+    overlap[j] =
+        dx_v * f.cos_theta[j] + dy_v * f.sin_theta[j] - depth_v * f.defect_drop[j] + base_v;
+  }
+  // Pass 2: the few balls that touch.
+  T fx(0.0), fy(0.0);
+  int loaded = 0;
+  double max_load = 0.0;
+  T max_load_t(0.0);
+  const bool simple_film = setup_.film_model != FilmModel::kExact;
+  const auto add_ball = [&](int j, const T& q) {
+    if (!(ScalarValue(q) > 0.0)) return;
+    const double c = f.cos_theta[j];
+    const double s = f.sin_theta[j];
+    ++loaded;
+    const T ft = mu * q;
+    fx += q * c - ft * s;
+    fy += q * s + ft * c;
+    if (forces != nullptr && ScalarValue(q) > max_load) {
+      max_load = ScalarValue(q);
+      max_load_t = q;
+    }
+  };
+  for (int j = 0; j < z; ++j) {
+    if (overlap[j] <= 0.0 || !f.may_load[j]) continue;
+    const double c = f.cos_theta[j];
+    const double s = f.sin_theta[j];
+    if constexpr (std::is_same<T, double>::value) {
+      if (simple_film) {
+        // overlap already holds δ for the off and reference-load films.
+        const double delta = overlap[j];
+        add_ball(j, std::sqrt(delta) * (derived_.contact_constant * delta +
+                                        derived_.damping_coefficient * (dvx * c + dvy * s)));
+      } else {
+        add_ball(j, BallLoad(dx * c + dy * s + base - depth * f.defect_drop[j], dvx * c + dvy * s));
+      }
+    } else {
+      T delta = dx * c + dy * s + base;
+      if (f.defect_drop[j] != 0.0) delta -= depth * f.defect_drop[j];
+      add_ball(j, BallLoad(delta, dvx * c + dvy * s));
+    }
+  }
+  const double g = gravity_;
+  const T w = derived_.shaft_force_n;
+  const T spring_r = p.resonator_stiffness_n_per_m * (x[kYp] - x[kYb]) +
+                     p.resonator_damping_n_s_per_m * (x[kVyp] - x[kVyb]);
+  StateVector<T>& d = *dxdt;
+  d[kXs] = x[kVxs];
+  d[kYs] = x[kVys];
+  d[kXp] = x[kVxp];
+  d[kYp] = x[kVyp];
+  d[kYb] = x[kVyb];
+  d[kVxs] = -(p.shaft_damping_n_s_per_m * x[kVxs] + p.shaft_stiffness_n_per_m * x[kXs] + fx) *
+            inverse_shaft_mass_;
+  d[kVys] = -(p.shaft_damping_n_s_per_m * x[kVys] + p.shaft_stiffness_n_per_m * x[kYs] + fy + w) *
+                inverse_shaft_mass_ -
+            g;
+  d[kVxp] = -(p.pedestal_damping_n_s_per_m * x[kVxp] + p.pedestal_stiffness_n_per_m * x[kXp] - fx) *
+            inverse_pedestal_mass_;
+  d[kVyp] = -(p.pedestal_damping_n_s_per_m * x[kVyp] + p.pedestal_stiffness_n_per_m * x[kYp] +
+              spring_r - fy) *
+                inverse_pedestal_mass_ -
+            g;
+  d[kVyb] = spring_r * inverse_resonator_mass_ - g;
+  if (forces != nullptr) {
+    forces->fx = fx;
+    forces->fy = fy;
+    forces->loaded_balls = loaded;
+    forces->max_ball_load = max_load_t;
+  }
+}
+
+// The kernel before issue 13, kept as the reference Derivatives is tested and benchmarked
+// against (it divides by the masses).
+template <typename T>
+void BearingDynamics<T>::DerivativesReference(const KinematicFrame& f, const StateVector<T>& x,
+                                              StateVector<T>* dxdt,
+                                              ContactForces<T>* forces) const {
   const ModelParameters<T>& p = params_;
   const T dx = x[kXs] - x[kXp];
   const T dy = x[kYs] - x[kYp];

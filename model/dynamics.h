@@ -39,6 +39,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -159,6 +160,12 @@ struct KinematicFrame {
   std::array<double, kMaxBalls> defect_drop{};
   // Whether the angular load-zone mask lets ball j carry load (all true without the mask).
   std::array<bool, kMaxBalls> may_load{};
+  // BallKinematics::Evaluate's anchor: the cage phase at which it last took cos and sin of the
+  // cage angle into this frame, and their values; later evaluations within a few hundredths of a
+  // radian rotate them instead (NaN: none yet).
+  double anchor_phase_rad = std::numeric_limits<double>::quiet_NaN();
+  double anchor_cos = 1.0;
+  double anchor_sin = 0.0;
 };
 
 // Ball angles θ_j(t) = θ_0 + 2π(j−1)/Z + ω_c t + ψ_j(n) and the defect drop of each ball.
@@ -167,6 +174,9 @@ class BallKinematics {
   // `horizon_s` bounds the times that will be asked for (for the jitter table).
   BallKinematics(const ModelSetup& setup, double horizon_s);
   void Evaluate(double t, KinematicFrame* frame) const;
+  // The same by the direct per-ball formula (the kernel before issue 13), kept as the reference
+  // Evaluate is tested against bit for bit and benchmarked against (BM_SimulateKernel).
+  void EvaluateReference(double t, KinematicFrame* frame) const;
   // Times in [t0, t1] at which a ball meets or leaves a defect edge or a profile corner, sorted.
   std::vector<double> DefectBreakpoints(double t0, double t1) const;
   // The mean cage speed ω_c,kin (1 − s̄), rad/s.
@@ -189,6 +199,8 @@ class BallKinematics {
   int revolutions_ = 0;
   // Per revolution n and ball j (index n·Z + j): cos, sin and value of 2π j/Z + ψ_j(n).
   std::vector<double> offset_cos_, offset_sin_, offset_rad_;
+  std::array<double, kMaxBalls> ball_fraction_{};  // j / Z
+  double inverse_spacing_ = 0.0;                   // Z / 2π
   // The slip process: CagePhase at t = k·phase_step_s_ (empty without it).
   double phase_step_s_ = 0.0;
   std::vector<double> phase_table_;
@@ -226,6 +238,11 @@ class BearingDynamics {
 
   void Derivatives(const KinematicFrame& frame, const StateVector<T>& x, StateVector<T>* dxdt,
                    ContactForces<T>* forces = nullptr) const;
+  // The same as first written (it divides by the masses where Derivatives multiplies by their
+  // reciprocals), kept as the reference Derivatives is tested (to 1e-15 relative) and benchmarked
+  // (BM_SimulateKernel) against.
+  void DerivativesReference(const KinematicFrame& frame, const StateVector<T>& x,
+                            StateVector<T>* dxdt, ContactForces<T>* forces = nullptr) const;
   // Bearing force f(Δ) for relative ring displacement Δ = (x_s − x_p, y_s − y_p) at rest, and its
   // Jacobian ∂f/∂Δ (columns Δx, Δy). Velocities zero, no contact damping.
   void StaticContact(const KinematicFrame& frame, const T& dx, const T& dy, T* fx, T* fy,
@@ -246,6 +263,7 @@ class BearingDynamics {
   Derived derived_;
   double gravity_ = 0.0;
   double film_reach_m_ = 0.0;
+  T inverse_shaft_mass_, inverse_pedestal_mass_, inverse_resonator_mass_;
 };
 
 // The model ready to integrate: derived constants and the static equilibrium state.
