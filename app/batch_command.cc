@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <thread>
 
 #include "app/calibrate_command.h"
 #include "app/commands.h"
@@ -101,6 +102,11 @@ int RunBatch(const BatchArgs& args, std::ostream& out, std::ostream& err) {
     return Fail(err, kExitBadInput, "batch: --jobs=" + std::to_string(args.jobs) +
                                         " must lie in [1, 256]");
   }
+  if (args.threads < 0 || args.threads > 256) {
+    return Fail(err, kExitBadInput, "batch: --threads=" + std::to_string(args.threads) +
+                                        " must lie in [1, 256] (or 0: the cores shared among "
+                                        "the jobs)");
+  }
   if (!LoadBatchManifest(args.manifest, &options.manifest, &error)) {
     return Fail(err, kExitBadInput, error);
   }
@@ -109,6 +115,19 @@ int RunBatch(const BatchArgs& args, std::ostream& out, std::ostream& err) {
                                         "' is not an executable");
   }
   options.command = [&](const BatchItem& item) { return ItemCommand(item, args.executable); };
+  // N jobs of a fit that would take both cores each would contend for them: each gets its share.
+  const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  const int item_threads =
+      args.threads > 0 ? args.threads : (args.jobs > 1 ? std::max(1, cores / args.jobs) : 0);
+  if (item_threads > 0) {
+    options.launch_arguments = [item_threads](const BatchItem& item) {
+      std::vector<std::string> a;
+      if (item.kind == "calibrate" || item.kind == "twin") {
+        a.push_back("--threads=" + std::to_string(item_threads));
+      }
+      return a;
+    };
+  }
   options.status_of = [](int code) {
     return code == kExitOk             ? "ok"
            : code == kExitNotConverged ? "not_converged"

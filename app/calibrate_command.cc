@@ -41,6 +41,11 @@ int CheckArgs(const char* command, const CalibrateArgs& args, std::ostream& err)
   const std::string c = command;
   if (args.config.empty()) return Fail(err, kExitBadInput, c + ": --config=FILE is required");
   if (args.out_dir.empty()) return Fail(err, kExitBadInput, c + ": --out_dir=DIR is required");
+  if (args.threads < 0 || args.threads > 256) {
+    return Fail(err, kExitBadInput,
+                c + ": --threads=" + std::to_string(args.threads) +
+                    " must lie in [1, 256] (or 0 for the config's calibration.threads)");
+  }
   if (const std::string problem = OutputDirectoryProblem(args.out_dir); !problem.empty()) {
     return Fail(err, kExitWriteFailure,
                 c + ": cannot write to --out_dir=" + QuotePath(args.out_dir) + ": " + problem);
@@ -55,6 +60,7 @@ int RunCalibrate(const CalibrateArgs& args, std::ostream& out, std::ostream& err
   CalibrationConfig config;
   std::string error;
   if (!LoadCalibrationConfig(args.config, &config, &error)) return Fail(err, kExitBadInput, error);
+  if (args.threads > 0) config.solve.num_threads = args.threads;
   if (args.record.empty() && !args.channel.empty()) {
     return Fail(err, kExitBadInput, "calibrate: --channel applies only with --record=FILE");
   }
@@ -94,6 +100,7 @@ int RunTwin(const CalibrateArgs& args, std::ostream& out, std::ostream& err) {
   CalibrationConfig config;
   std::string error;
   if (!LoadCalibrationConfig(args.config, &config, &error)) return Fail(err, kExitBadInput, error);
+  if (args.threads > 0) config.solve.num_threads = args.threads;
   TwinJob job;
   JobFailure failure;
   if (!PrepareTwinJob(config, args.config, &job, &failure)) return FailJob(err, failure);

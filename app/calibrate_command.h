@@ -20,6 +20,9 @@ struct CalibrateArgs {
   // calibrate only: fit this recording instead of the config's records (channel: the config's
   // first record's unless given; its radial_load_n is kept). The report names the override.
   std::string record, channel;
+  // Threads of the fit, overriding calibration.threads (0: the config's); no number depends on
+  // it. `batch` passes its share of the cores to each item this way.
+  int threads = 0;
 };
 
 // Exit codes as app/commands.h, plus kExitNotConverged (5) when the fit ends without converging.

@@ -45,6 +45,9 @@ DEFINE_bool(quiet, false, "print only where the report was written");
 DEFINE_string(in, "", "a calibration report.json");
 DEFINE_string(manifest, "", "batch manifest YAML: the items to run (docs/configs.md)");
 DEFINE_int32(jobs, 1, "items run at a time");
+DEFINE_int32(threads, 0,
+             "calibrate, twin: threads of the fit (0: the config's calibration.threads); batch: "
+             "threads of each calibrate or twin item (0: the cores shared among the jobs)");
 DEFINE_string(shard, "", "run only shard I of N of the manifest, written I/N (e.g. 2/8)");
 DEFINE_string(rpms, "", "vibration studies: shaft speeds, comma-separated rpm (default: the study's)");
 DEFINE_string(loads_n, "", "vibration studies: bearing loads, comma-separated N (default: the study's)");
@@ -82,7 +85,7 @@ bearingcal::DiagnoseArgs DiagnoseFlags() {
 
 bearingcal::CalibrateArgs CalibrateFlags() {
   return {FLAGS_config, FLAGS_out_dir, FLAGS_quiet, FLAGS_record,
-          IsDefault("channel") ? "" : FLAGS_channel};
+          IsDefault("channel") ? "" : FLAGS_channel, FLAGS_threads};
 }
 
 int RunFrequencies(const char*) {
@@ -111,6 +114,7 @@ int RunBatch(const char* argv0) {
   b.manifest = FLAGS_manifest;
   b.out_dir = FLAGS_out_dir;
   b.jobs = FLAGS_jobs;
+  b.threads = FLAGS_threads;
   b.shard = FLAGS_shard;
   b.quiet = FLAGS_quiet;
   char self[4096];
@@ -165,12 +169,14 @@ const std::map<std::string, Subcommand>& Subcommands() {
         {"record", "channel", "fs_hz", "rpm", "bearing", "band", "prewhiten", "csv"}, RunEnvelope}},
       {"batch",
        {"run the calibrations, twins, simulations or diagnoses of a manifest, resumably",
-        "bearingcal batch --manifest=FILE --out_dir=DIR [--jobs=N] [--shard=I/N] [--quiet]",
-        {"manifest", "out_dir", "jobs", "shard", "quiet"}, RunBatch}},
+        "bearingcal batch --manifest=FILE --out_dir=DIR [--jobs=N] [--threads=T] [--shard=I/N] "
+        "[--quiet]",
+        {"manifest", "out_dir", "jobs", "threads", "shard", "quiet"}, RunBatch}},
       {"calibrate",
        {"fit free model parameters to measured envelope spectra (writes DIR/report.json)",
-        "bearingcal calibrate --config=FILE --out_dir=DIR [--record=FILE [--channel=DE]] [--quiet]",
-        {"config", "out_dir", "record", "channel", "quiet"}, RunCalibrate}},
+        "bearingcal calibrate --config=FILE --out_dir=DIR [--record=FILE [--channel=DE]] "
+        "[--threads=T] [--quiet]",
+        {"config", "out_dir", "record", "channel", "threads", "quiet"}, RunCalibrate}},
       {"compare",
        {"fit named model variants (calibration configs) and rank them by out-of-sample gap, AIC",
         "bearingcal compare --config=COMPARISON.yaml --out_dir=DIR [--quiet]",
@@ -189,8 +195,8 @@ const std::map<std::string, Subcommand>& Subcommands() {
         {"manifest", "out_dir"}, RunSummary}},
       {"twin",
        {"twin experiment: simulate a record from hidden true parameters, calibrate, compare",
-        "bearingcal twin --config=FILE --out_dir=DIR [--quiet]",
-        {"config", "out_dir", "quiet"}, RunTwin}},
+        "bearingcal twin --config=FILE --out_dir=DIR [--threads=T] [--quiet]",
+        {"config", "out_dir", "threads", "quiet"}, RunTwin}},
   };
   return kCommands;
 }

@@ -10,7 +10,9 @@ target_compile_definitions(bench_signal PRIVATE
 add_executable(bench_calibrate bench_calibrate.cc)
 target_link_libraries(bench_calibrate PRIVATE bearingcal::workflows benchmark::benchmark)
 target_compile_definitions(bench_calibrate PRIVATE
-  BEARINGCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  BEARINGCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  BEARINGCAL_EXE="$<TARGET_FILE:bearingcal>")
+add_dependencies(bench_calibrate bearingcal)  # BM_Batch8 runs the command
 
 # One calibration evaluation, for instruction counts (scripts/count_calibration_instructions.sh).
 add_executable(evaluate_once evaluate_once.cc)

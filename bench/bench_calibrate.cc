@@ -21,9 +21,12 @@
 //   ./build/bench/bench_calibrate --benchmark_filter=FourModeJob --benchmark_repetitions=3
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <string>
 #include <vector>
+
+#include <unistd.h>
 
 #include "workflows/calibration_config.h"
 #include "workflows/calibration_job.h"
@@ -251,6 +254,67 @@ void BM_NarrowJetJob(benchmark::State& state) {
   state.counters["cost"] = job.result.cost_final;
 }
 BENCHMARK(BM_NarrowJetJob)->ArgName("narrow")->Arg(1)->Arg(0)->Iterations(1)->Unit(benchmark::kSecond);
+
+// `bearingcal batch` of 8 single-record calibrations (calibrate_131.yaml on 130-133, each twice),
+// the process a user runs, into a fresh folder each time: jobs:1, jobs:2 with each item's share of
+// the cores (--threads=0: the cores over the jobs, as shipped), and jobs:2 with each item on 2
+// threads (--threads=2: the before, items contending for the cores).
+//   ./build/bench/bench_calibrate --benchmark_filter=Batch8 --benchmark_repetitions=5
+void BM_Batch8(benchmark::State& state) {
+  const int jobs = static_cast<int>(state.range(0));
+  const int threads = static_cast<int>(state.range(1));
+  const char* env = std::getenv("BEARINGCAL_DATA_DIR");
+  const std::string data = env != nullptr && *env != '\0'
+                               ? std::string(env)
+                               : std::string(BEARINGCAL_SOURCE_DIR) + "/../shared/data/cwru";
+  const std::string dir = "/tmp/bearingcal_bench_batch8_" + std::to_string(getpid());
+  const std::string manifest = dir + "/manifest.yaml";
+  std::string yaml = "defaults:\n  kind: calibrate\n  config: " +
+                     std::string(BEARINGCAL_SOURCE_DIR) +
+                     "/configs/calibrations/calibrate_131.yaml\nitems:\n";
+  for (int copy = 0; copy < 2; ++copy) {
+    for (int record = 130; record <= 133; ++record) {
+      yaml += "  - {name: c" + std::to_string(record) + "-" + std::to_string(copy) +
+              ", record: \"" + data + "/" + std::to_string(record) + ".mat\"}\n";
+    }
+  }
+  if (std::system(("rm -rf '" + dir + "' && mkdir -p '" + dir + "'").c_str()) != 0) {
+    state.SkipWithError("cannot make the batch folder");
+    return;
+  }
+  std::FILE* f = std::fopen(manifest.c_str(), "w");
+  if (f == nullptr || std::fputs(yaml.c_str(), f) < 0 || std::fclose(f) != 0) {
+    state.SkipWithError("cannot write the manifest");
+    return;
+  }
+  const std::string run = std::string(BEARINGCAL_EXE) + " batch --manifest='" + manifest +
+                          "' --out_dir='" + dir + "/out' --quiet --jobs=" + std::to_string(jobs) +
+                          " --threads=" + std::to_string(threads) + " > '" + dir +
+                          "/batch.log' 2>&1";
+  for (auto _ : state) {
+    state.PauseTiming();
+    if (std::system(("rm -rf '" + dir + "/out'").c_str()) != 0) {
+      state.SkipWithError("cannot clear the batch's out folder");
+      return;
+    }
+    state.ResumeTiming();
+    const int rc = std::system(run.c_str());
+    if (rc != 0) {
+      state.SkipWithError(("the batch failed; see " + dir + "/batch.log").c_str());
+      return;
+    }
+  }
+  state.counters["items"] = 8;
+  std::system(("rm -rf '" + dir + "'").c_str());
+}
+BENCHMARK(BM_Batch8)
+    ->ArgNames({"jobs", "threads"})
+    ->Args({1, 0})
+    ->Args({2, 0})
+    ->Args({2, 2})
+    ->Iterations(1)
+    ->UseRealTime()
+    ->Unit(benchmark::kSecond);
 
 }  // namespace
 }  // namespace bearingcal

@@ -309,5 +309,32 @@ TEST_F(BatchManifestTest, ShardsRunTheirOwnItems) {
   EXPECT_FALSE(fs::exists(dir_ / "out" / "c"));
 }
 
+// Launch arguments reach the item's process but neither its fingerprint nor item.json's
+// command: a batch resumed with another share of threads redoes nothing.
+TEST_F(BatchManifestTest, LaunchArgumentsRunButAreNotFingerprinted) {
+  const std::string manifest = Write("items:\n  - {name: a, kind: twin, config: t.yaml}\n");
+  BatchRunOptions o = Options(manifest, (dir_ / "out").string(), "/bin/sh");
+  o.command = [](const BatchItem&) {
+    return std::vector<std::string>{"/bin/sh", "-c", "echo \"$@\" > {OUT}/argv.txt", "sh",
+                                    "twin"};
+  };
+  o.launch_arguments = [](const BatchItem&) { return std::vector<std::string>{"--threads=1"}; };
+  BatchRunResult r = RunBatch(o);
+  ASSERT_EQ(r.finished, 1u) << r.error;
+  EXPECT_EQ(r.failed, 0u);
+  std::ifstream argv_file(dir_ / "out" / "a" / "argv.txt");
+  std::string argv_line;
+  std::getline(argv_file, argv_line);
+  EXPECT_EQ(argv_line, "twin --threads=1");
+  std::ifstream status_file(dir_ / "out" / "a" / "item.json");
+  const std::string status((std::istreambuf_iterator<char>(status_file)),
+                           std::istreambuf_iterator<char>());
+  EXPECT_FALSE(HasText(status, "--threads")) << status;
+  o.launch_arguments = [](const BatchItem&) { return std::vector<std::string>{"--threads=2"}; };
+  r = RunBatch(o);
+  EXPECT_EQ(r.skipped, 1u);
+  EXPECT_EQ(r.finished, 0u);
+}
+
 }  // namespace
 }  // namespace bearingcal

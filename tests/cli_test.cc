@@ -915,6 +915,12 @@ TEST_F(CliTest, BatchFlagErrorsRunNothing) {
   RunResult r = Run("batch --manifest=m.yaml --out_dir=out --jobs=0");
   EXPECT_EQ(r.exit_code, 2) << r;
   EXPECT_TRUE(HasText(r.err, "--jobs=0 must lie in [1, 256]"));
+  r = Run("batch --manifest=m.yaml --out_dir=out --threads=-2");
+  EXPECT_EQ(r.exit_code, 2) << r;
+  EXPECT_TRUE(HasText(r.err, "--threads=-2 must lie in [1, 256]"));
+  r = Run("calibrate --config=m.yaml --out_dir=out --threads=257");
+  EXPECT_EQ(r.exit_code, 2) << r;
+  EXPECT_TRUE(HasText(r.err, "calibrate: --threads=257 must lie in [1, 256]"));
   r = Run("batch --manifest=missing.yaml --out_dir=out");
   EXPECT_EQ(r.exit_code, 2) << r;
   EXPECT_TRUE(HasText(r.err, "missing.yaml"));

@@ -308,9 +308,13 @@ bool BatchRun::Plan() {
 void BatchRun::Start() {
   const size_t i = todo_[next_++];
   Running run{i, 0, Clock::now(), staging_root_ + "/" + items_[i].name, Command(i)};
+  std::vector<std::string> launch = run.command;
+  if (o_.launch_arguments) {
+    for (std::string& a : o_.launch_arguments(items_[i])) launch.push_back(std::move(a));
+  }
   std::string e;
   if (!EnsureDirectory(run.staging, &e) ||
-      !Spawn(Substitute(run.command, run.staging), run.staging, &run.pid, &e)) {
+      !Spawn(Substitute(launch, run.staging), run.staging, &run.pid, &e)) {
     std::ofstream(run.staging + "/stderr.txt") << "bearingcal: batch: " << e << "\n";
     Finish(run, 127 << 8);  // as a shell reports a command it cannot run
     return;

@@ -52,6 +52,10 @@ struct BatchRunOptions {
   int shard = 1, shards = 1;  // this shard, 1-based, of `shards` (ParseShard)
   std::string tool_version;   // part of each item's fingerprint
   BatchItemCommand command;
+  // Arguments appended to an item's command when it is started (null: none), left out of its
+  // fingerprint and of item.json's command: how an item runs, not what it computes (e.g. the
+  // threads it may use, which change no number).
+  BatchItemCommand launch_arguments;
   BatchItemStatusOf status_of;  // null: 0 is ok, anything else failed
   // Lines of progress (what is to do, each item as it ends with the time left); null: none.
   std::function<void(const std::string&)> progress;
