@@ -4,6 +4,7 @@
 #include <cmath>
 #include <complex>
 #include <sstream>
+#include <type_traits>
 
 #include "Eigen/Eigenvalues"
 #include "model/scalar.h"
@@ -242,9 +243,16 @@ bool PathModesBelowNyquist(const ModelSetup& setup, const ModelParameters<T>& pa
 }
 }  // namespace
 
+namespace {
+
+// Simulate's body. With a sink (double only) the output samples go to it in blocks of
+// kSinkBlockSamples instead of into result->acceleration.
+constexpr size_t kSinkBlockSamples = size_t{1} << 16;
+
 template <typename T>
-bool Simulate(const ModelSetup& setup, const ModelParameters<T>& params,
-              const SimulationOptions& options, SimulationResult<T>* result, std::string* error) {
+bool SimulateInto(const ModelSetup& setup, const ModelParameters<T>& params,
+                  const SimulationOptions& options, const SampleSink* sink,
+                  SimulationResult<T>* result, std::string* error) {
   std::string why;
   if (!options.IsValid(&why)) {
     if (error) *error = "simulation options: " + why;
@@ -293,7 +301,34 @@ bool Simulate(const ModelSetup& setup, const ModelParameters<T>& params,
   if (path && !PathModesBelowNyquist(setup, params, options, error)) return false;
   ModalPath<T> modal(params.path_modes.data(), path ? setup.path_modes : 0, t_out / mc);
   result->output_fs_hz = options.output_fs_hz;
-  result->acceleration.reserve(samples);
+  // Each output sample goes through emit: into result->acceleration, or to the sink in blocks.
+  std::vector<double> block;
+  long emitted = 0;
+  bool sink_failed = false;
+  std::string sink_error;
+  const auto flush = [&]() {
+    if (!sink_failed && !block.empty() && !(*sink)(block.data(), block.size(), &sink_error)) {
+      sink_failed = true;
+    }
+    block.clear();
+    return !sink_failed;
+  };
+  const auto emit = [&](const T& a) {
+    ++emitted;
+    if constexpr (std::is_same<T, double>::value) {
+      if (sink != nullptr) {
+        block.push_back(a);
+        return block.size() < kSinkBlockSamples || flush();
+      }
+    }
+    result->acceleration.push_back(a);
+    return true;
+  };
+  if (sink != nullptr) {
+    block.reserve(kSinkBlockSamples);
+  } else {
+    result->acceleration.reserve(samples);
+  }
   const double limit = 0.5 * setup.geometry.ball_diameter_m;
   const double t_first = transient_samples * t_out;
 
@@ -352,9 +387,13 @@ bool Simulate(const ModelSetup& setup, const ModelParameters<T>& params,
         }
         if (s % push_every == 0 &&
             decimator.Push(path ? modal.Push(forces.fy) : dyn.SensorAcceleration(k1))) {
-          result->acceleration.push_back(decimator.output());
+          const bool sunk = emit(decimator.output());
           if (!ValidState(x, limit)) {
             if (error) *error = DivergenceMessage(t, result->step);
+            return false;
+          }
+          if (!sunk) {
+            if (error) *error = sink_error;
             return false;
           }
         }
@@ -392,7 +431,7 @@ bool Simulate(const ModelSetup& setup, const ModelParameters<T>& params,
         ++n_out;
         if (path && options.record_path_force) result->path_force_n.push_back(forces.fy);
         if (decimator.Push(path ? modal.Push(forces.fy) : dyn.SensorAcceleration(d))) {
-          result->acceleration.push_back(decimator.output());
+          emit(decimator.output());  // a sink's failure is reported after the run
           if (!diverged && !ValidState(xs, limit)) {
             diverged = true;
             diverged_at = tt;
@@ -418,11 +457,33 @@ bool Simulate(const ModelSetup& setup, const ModelParameters<T>& params,
       result->rhs_evaluations = evaluations;
     }
   }
-  if (static_cast<long>(result->acceleration.size()) != samples) {
+  if (emitted != samples) {
     if (error) *error = "internal: decimator produced the wrong number of samples";
     return false;
   }
+  if (sink != nullptr && !flush()) {
+    if (error) *error = sink_error;
+    return false;
+  }
   return true;
+}
+
+}  // namespace
+
+template <typename T>
+bool Simulate(const ModelSetup& setup, const ModelParameters<T>& params,
+              const SimulationOptions& options, SimulationResult<T>* result, std::string* error) {
+  return SimulateInto(setup, params, options, nullptr, result, error);
+}
+
+bool SimulateStreaming(const ModelSetup& setup, const ModelParameters<double>& params,
+                       const SimulationOptions& options, const SampleSink& sink,
+                       SimulationResult<double>* result, std::string* error) {
+  if (!sink) {
+    if (error) *error = "internal: SimulateStreaming without a sink";
+    return false;
+  }
+  return SimulateInto(setup, params, options, &sink, result, error);
 }
 
 template <typename T>

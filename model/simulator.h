@@ -30,6 +30,8 @@
 #ifndef BEARINGCAL_MODEL_SIMULATOR_H_
 #define BEARINGCAL_MODEL_SIMULATOR_H_
 
+#include <cstddef>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -105,6 +107,19 @@ struct SimulationResult {
 template <typename T>
 bool Simulate(const ModelSetup& setup, const ModelParameters<T>& params,
               const SimulationOptions& options, SimulationResult<T>* result, std::string* error);
+
+// Receives output samples (m/s², at output_fs_hz, after the transient) in order, a block at a
+// time; false with a message stops the run.
+using SampleSink = std::function<bool(const double* samples, size_t count, std::string* error)>;
+
+// Simulate in double with the output samples given to `sink` as they are made, in blocks of at
+// most 65536, instead of kept: result->acceleration stays empty, everything else is set as by
+// Simulate, and the samples are Simulate's to the bit. The sink may already have had samples
+// when the run fails (divergence: Simulate's message); the caller discards them. A sink's false
+// ends the run with the sink's message (with the Dormand–Prince integrator, at its end).
+bool SimulateStreaming(const ModelSetup& setup, const ModelParameters<double>& params,
+                       const SimulationOptions& options, const SampleSink& sink,
+                       SimulationResult<double>* result, std::string* error);
 
 // The transfer path's signal for `params`' path modes, driven by the bearing force of an earlier
 // simulation (`bearing`, run with record_path_force and the same setup, options and non-path
