@@ -43,6 +43,7 @@
 #define BEARINGCAL_DATA_CSV_IO_H_
 
 #include <cstddef>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -73,6 +74,30 @@ struct CsvTable {
 // a directory that does not exist or is not writable, a failed write (e.g. disk full).
 bool WriteCsv(const std::string& path, const CsvTable& table, std::string* error);
 
+// WriteCsv for a table given a block of rows at a time, so that it need not be held: the same
+// bytes as WriteCsv of the whole table, the same refusals (a table that has no rows at Commit),
+// atomic the same way. Open checks the header (empty: none) of `num_columns` columns and creates
+// the temporary file; AppendRows gives rows in order (row r of column c is columns[c][r]);
+// Commit flushes the file and renames it over `path`. On any failure, on Abandon and on
+// destruction before Commit the temporary file is removed; after a failure every call fails.
+class CsvStreamWriter {
+ public:
+  CsvStreamWriter();
+  ~CsvStreamWriter();
+  CsvStreamWriter(const CsvStreamWriter&) = delete;
+  CsvStreamWriter& operator=(const CsvStreamWriter&) = delete;
+
+  bool Open(const std::string& path, const std::vector<std::string>& header, size_t num_columns,
+            std::string* error);
+  bool AppendRows(const double* const* columns, size_t rows, std::string* error);
+  bool Commit(std::string* error);
+  void Abandon();
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
 // The most columns ReadCsv takes; a wider table is refused before any column is filled, so that
 // a file under 1 MiB is read or refused within the readers' budget (docs/errors.md, "Resource
 // limits").
@@ -81,6 +106,48 @@ inline constexpr size_t kMaxCsvColumns = 1024;
 // Reads a numeric CSV file (see the top of this file) into *table, replacing its contents.
 // *table is left unchanged on failure.
 bool ReadCsv(const std::string& path, CsvTable* table, std::string* error);
+
+// What CsvBlockReader::Open learns of one column without keeping its values.
+struct CsvColumnSummary {
+  size_t nan_count = 0, inf_count = 0;
+  size_t first_non_finite_row = 0;  // 0-based data row of the first NaN or ±Inf, if any
+  double first_value = 0.0, last_value = 0.0;
+  // The differences of consecutive finite values (a time axis' steps): the smallest and the
+  // largest, each with the 0-based data row it starts from (the first such row).
+  bool has_steps = false;
+  double min_step = 0.0, max_step = 0.0;
+  size_t min_step_row = 0, max_step_row = 0;
+};
+
+// A CSV file read in parts, for a record too long to hold: Open makes one pass, a chunk at a
+// time, that checks every line as ReadCsv does (the same rules and messages, with file, line and
+// column) and counts and summarises the rows, keeping no values but where every 65536th row
+// starts; ReadColumn then reads rows first_row … first_row + count − 1 of one column from the
+// nearest such row. Memory: the rows asked for. A file changed between the two is an error.
+class CsvBlockReader {
+ public:
+  CsvBlockReader();
+  ~CsvBlockReader();
+  CsvBlockReader(const CsvBlockReader&) = delete;
+  CsvBlockReader& operator=(const CsvBlockReader&) = delete;
+
+  bool Open(const std::string& path, std::string* error);
+  // After a successful Open:
+  const std::vector<std::string>& header() const;  // empty without a header line
+  size_t num_columns() const;
+  size_t num_rows() const;
+  const CsvColumnSummary& summary(size_t column) const;
+  // As CsvTable's fields of the same names.
+  size_t non_finite_count() const;
+  size_t first_non_finite_line() const;
+  size_t first_non_finite_column() const;
+  bool ReadColumn(size_t column, size_t first_row, size_t count, std::vector<double>* values,
+                  std::string* error) const;
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
 
 }  // namespace bearingcal
 

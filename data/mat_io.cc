@@ -1437,4 +1437,199 @@ bool WriteCwruStyleMat(const std::string& path, const std::string& name,
   return WriteViews(path, views, error);
 }
 
+// ---------------------------------------------------------------------------------------------
+// CwruMatStreamWriter: the bytes matio's Mat_VarWrite (MAT_FT_MAT5, MAT_COMPRESSION_NONE) writes
+// for a real double n x 1 array, in native byte order as matio's header declares: the miMATRIX
+// tag, array flags (mxDOUBLE_CLASS), dimensions (int32 n, 1), the name as miINT8 padded to 8
+// bytes (every name here has more than 4 characters, so never the small element form) and the
+// values as miDOUBLE. tests/stream_output_test.cc holds it to WriteCwruStyleMat's bytes.
+
+namespace {
+
+constexpr uint32_t kMiInt8 = 1;
+constexpr uint32_t kMiInt32 = 5;
+constexpr uint32_t kMiUint32 = 6;
+constexpr uint32_t kMiDouble = 9;
+constexpr uint32_t kMxDoubleClass = 6;
+
+void PutU32(uint32_t value, std::string* out) {
+  char bytes[4];
+  std::memcpy(bytes, &value, 4);
+  out->append(bytes, 4);
+}
+
+// Everything of a double column variable of `rows` values but the values.
+std::string DoubleVariableHead(const std::string& name, size_t rows) {
+  const size_t padded_name = (name.size() + 7) / 8 * 8;
+  const uint64_t bytes = 16 + 16 + 8 + padded_name + 8 + 8 * uint64_t{rows};
+  std::string head;
+  PutU32(kMiMatrix, &head);
+  PutU32(static_cast<uint32_t>(bytes), &head);
+  PutU32(kMiUint32, &head);
+  PutU32(8, &head);
+  PutU32(kMxDoubleClass, &head);
+  PutU32(0, &head);
+  PutU32(kMiInt32, &head);
+  PutU32(8, &head);
+  PutU32(static_cast<uint32_t>(rows), &head);
+  PutU32(1, &head);
+  PutU32(kMiInt8, &head);
+  PutU32(static_cast<uint32_t>(name.size()), &head);
+  head += name;
+  head.append(padded_name - name.size(), '\0');
+  PutU32(kMiDouble, &head);
+  PutU32(static_cast<uint32_t>(8 * rows), &head);
+  return head;
+}
+
+// The most values of one double variable: its element's size must fit the tag's uint32.
+constexpr size_t kMaxStreamedSamples = (size_t{0xFFFFFFFF} - 16 - 16 - 8 - 64 - 8) / 8;
+
+}  // namespace
+
+CwruMatStreamWriter::~CwruMatStreamWriter() { Abandon(); }
+
+void CwruMatStreamWriter::Abandon() {
+  if (file_ != nullptr) std::fclose(file_);
+  file_ = nullptr;
+  if (open_) unlink(temp_path_.c_str());
+  open_ = false;
+}
+
+bool CwruMatStreamWriter::Failed(const std::string& problem, std::string* error) {
+  Abandon();
+  return Fail(error, "cannot write " + Quoted(path_) + ": " + problem);
+}
+
+bool CwruMatStreamWriter::Open(const std::string& path, const std::string& name, size_t samples,
+                               double rpm, double fs_hz, std::string* error) {
+  Abandon();
+  path_ = path;
+  const std::string context = "cannot write " + Quoted(path) + ": ";
+  if (path.empty()) return Fail(error, "cannot write a MAT file: empty path");
+  prefix_ = CwruVariablePrefix(name);
+  if (prefix_.empty()) {
+    return Fail(error, context + "record name " + Quoted(name) +
+                           " must be non-empty letters, digits or '_' (e.g. \"sim\" or \"131\")");
+  }
+  if (!std::isfinite(rpm)) {
+    return Fail(error, context + "rpm is not finite (" + std::to_string(rpm) + ")");
+  }
+  if (fs_hz != 0.0 && !(std::isfinite(fs_hz) && fs_hz > 0.0)) {
+    return Fail(error, context + "fs_hz = " + std::to_string(fs_hz) + " is not a positive rate");
+  }
+  for (const char* suffix : {kCwruDriveEndSuffix, kCwruRpmSuffix, kCwruRateSuffix}) {
+    if (!IsValidMatlabName(prefix_ + suffix)) {
+      return Fail(error, context + Quoted(prefix_ + suffix) +
+                             " is not a valid MATLAB variable name (a letter, then letters, "
+                             "digits or '_', at most 63 characters, not a keyword)");
+    }
+  }
+  const std::string variable = prefix_ + kCwruDriveEndSuffix;
+  if (samples == 0) return Fail(error, context + "variable " + Quoted(variable) + " has no values");
+  if (samples > kMaxStreamedSamples) {
+    return Fail(error, context + "variable " + Quoted(variable) + " of " +
+                           std::to_string(samples) + " values is beyond the 4 GiB a Level 5 "
+                           "variable can hold (at most " + std::to_string(kMaxStreamedSamples) +
+                           "); write CSV or a shorter record");
+  }
+  expected_ = samples;
+  written_ = 0;
+  rpm_ = rpm;
+  fs_hz_ = fs_hz;
+  temp_path_ = path + ".tmp." + std::to_string(getpid());
+  // Create the temporary file ourselves first, for an exact reason if that is impossible.
+  const int fd = open(temp_path_.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666);
+  if (fd < 0) {
+    const int saved = errno;
+    return Fail(error, context + "cannot create temporary file " + Quoted(temp_path_) + ": " +
+                           ErrnoText(saved));
+  }
+  close(fd);
+  open_ = true;
+  {
+    // matio writes the 128-byte header (its text, platform, date, version and byte order).
+    MatioSession session;
+    mat_t* mat = Mat_CreateVer(temp_path_.c_str(), nullptr, MAT_FT_MAT5);
+    if (mat == nullptr) return Failed("matio cannot create the file" + session.Detail(), error);
+    if (Mat_Close(mat) != 0) {
+      return Failed("closing the file failed (disk full?)" + session.Detail(), error);
+    }
+  }
+  file_ = std::fopen(temp_path_.c_str(), "ab");
+  if (file_ == nullptr) {
+    return Failed("cannot open " + Quoted(temp_path_) + ": " + ErrnoText(errno), error);
+  }
+  const std::string head = DoubleVariableHead(variable, samples);
+  if (std::fwrite(head.data(), 1, head.size(), file_) != head.size()) {
+    return Failed("writing " + Quoted(temp_path_) + " failed: " + ErrnoText(errno), error);
+  }
+  return true;
+}
+
+bool CwruMatStreamWriter::Append(const double* samples, size_t count, std::string* error) {
+  if (!open_ || file_ == nullptr) {
+    return Fail(error, "cannot write " + Quoted(path_) + ": the writer is not open");
+  }
+  if (count > expected_ - written_) {
+    return Failed("more than the " + std::to_string(expected_) + " samples stated", error);
+  }
+  if (std::fwrite(samples, sizeof(double), count, file_) != count) {
+    return Failed("writing " + Quoted(temp_path_) + " failed: " + ErrnoText(errno), error);
+  }
+  written_ += count;
+  return true;
+}
+
+bool CwruMatStreamWriter::Commit(std::string* error) {
+  if (!open_ || file_ == nullptr) {
+    return Fail(error, "cannot write " + Quoted(path_) + ": the writer is not open");
+  }
+  if (written_ != expected_) {
+    return Failed(std::to_string(written_) + " of the " + std::to_string(expected_) +
+                      " samples stated were given",
+                  error);
+  }
+  std::string tail = DoubleVariableHead(prefix_ + kCwruRpmSuffix, 1);
+  tail.append(reinterpret_cast<const char*>(&rpm_), sizeof(double));
+  size_t variables = 2;
+  if (fs_hz_ != 0.0) {
+    tail += DoubleVariableHead(prefix_ + kCwruRateSuffix, 1);
+    tail.append(reinterpret_cast<const char*>(&fs_hz_), sizeof(double));
+    ++variables;
+  }
+  if (std::fwrite(tail.data(), 1, tail.size(), file_) != tail.size() ||
+      std::fflush(file_) != 0) {
+    return Failed("writing " + Quoted(temp_path_) + " failed: " + ErrnoText(errno), error);
+  }
+  std::FILE* file = file_;
+  file_ = nullptr;
+  if (std::fclose(file) != 0) {
+    return Failed("closing the file failed (disk full?): " + ErrnoText(errno), error);
+  }
+  std::string problem;
+  size_t count = 0;
+  if (!ScanMat5Elements(temp_path_, &count, &problem)) {
+    return Failed("the written file does not check out: " + problem +
+                      " (was the write cut short? is the disk full, or a file-size limit set, "
+                      "ulimit -f?)",
+                  error);
+  }
+  if (count != variables) {
+    return Failed("the written file holds " + std::to_string(count) + " of " +
+                      std::to_string(variables) + " variables: the write was cut short (is " +
+                      "the disk full, or a file-size limit set, ulimit -f?)",
+                  error);
+  }
+  if (!SyncFile(temp_path_, &problem)) {
+    return Failed("cannot flush " + Quoted(temp_path_) + " to disk: " + problem, error);
+  }
+  if (std::rename(temp_path_.c_str(), path_.c_str()) != 0) {
+    return Failed("cannot rename " + Quoted(temp_path_) + " to it: " + ErrnoText(errno), error);
+  }
+  open_ = false;
+  SyncDirectoryBestEffort(ParentDirectory(path_));
+  return true;
+}
+
 }  // namespace bearingcal

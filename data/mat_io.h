@@ -54,6 +54,7 @@
 #define BEARINGCAL_DATA_MAT_IO_H_
 
 #include <cstddef>
+#include <cstdio>
 #include <string>
 #include <utility>
 #include <vector>
@@ -147,6 +148,42 @@ bool WriteCwruStyleMat(const std::string& path, const std::string& name,
                        const std::vector<double>& drive_end,
                        const std::vector<CwruChannel>& extra_channels, double rpm, double fs_hz,
                        std::string* error);
+
+// WriteCwruStyleMat(path, name, drive_end, {}, rpm, fs_hz) for a signal given block by block, so
+// that it need not be held: the same file to the byte (but the date in the header's text, which
+// matio writes here too), atomic the same way. Open states the number of samples (the size is
+// written first; at most 536 870 903 samples, the Level 5 limit of 4 GiB a variable); Append
+// gives them in order; Commit, after exactly that many, writes <prefix>RPM and (fs_hz != 0)
+// <prefix>_fs_hz, checks the file as WriteViews does, flushes it and renames it over `path`. On
+// any failure, on Abandon and on destruction before Commit the temporary file is removed and
+// `path` is untouched; after a failure every call fails. The refusals are WriteCwruStyleMat's.
+//
+//   CwruMatStreamWriter w;
+//   if (!w.Open("out/sim.mat", "sim", n, 1772.0, 48000.0, &error)) ...
+//   while (...) if (!w.Append(block.data(), block.size(), &error)) ...
+//   if (!w.Commit(&error)) ...
+class CwruMatStreamWriter {
+ public:
+  CwruMatStreamWriter() = default;
+  ~CwruMatStreamWriter();
+  CwruMatStreamWriter(const CwruMatStreamWriter&) = delete;
+  CwruMatStreamWriter& operator=(const CwruMatStreamWriter&) = delete;
+
+  bool Open(const std::string& path, const std::string& name, size_t samples, double rpm,
+            double fs_hz, std::string* error);
+  bool Append(const double* samples, size_t count, std::string* error);
+  bool Commit(std::string* error);
+  void Abandon();
+
+ private:
+  bool Failed(const std::string& problem, std::string* error);
+
+  std::string path_, temp_path_, prefix_;
+  std::FILE* file_ = nullptr;
+  size_t expected_ = 0, written_ = 0;
+  double rpm_ = 0.0, fs_hz_ = 0.0;
+  bool open_ = false;
+};
 
 }  // namespace bearingcal
 
