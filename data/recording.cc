@@ -415,14 +415,16 @@ bool IsTimeName(const std::string& name) {
 bool ReadCsvRecording(const std::string& path, const ReadOptions& options, Recording* out,
                       std::string* error) {
   const std::string context = "cannot read " + Quoted(path) + ": ";
-  CsvTable table;
-  if (!ReadCsv(path, &table, error)) return false;
+  // One checking pass that keeps no values, then only the part asked for (CsvBlockReader).
+  CsvBlockReader table;
+  if (!table.Open(path, error)) return false;
   Sidecar sidecar;
   if (!ReadSidecar(path, /*is_csv=*/true, &sidecar, error)) return false;
-  const bool has_header = !table.header.empty();
-  const size_t num_columns = table.columns.size();
+  const std::vector<std::string>& header = table.header();
+  const bool has_header = !header.empty();
+  const size_t num_columns = table.num_columns();
   auto label = [&](size_t c) {
-    return has_header ? Quoted(table.header[c]) + " (column " + std::to_string(c + 1) + ")"
+    return has_header ? Quoted(header[c]) + " (column " + std::to_string(c + 1) + ")"
                       : "column " + std::to_string(c + 1);
   };
   auto list_columns = [&]() {
@@ -434,7 +436,7 @@ bool ReadCsvRecording(const std::string& path, const ReadOptions& options, Recor
   int time_column = -1;
   if (has_header) {
     for (size_t c = 0; c < num_columns; ++c) {
-      if (IsTimeName(table.header[c])) {
+      if (IsTimeName(header[c])) {
         time_column = static_cast<int>(c);
         break;
       }
@@ -455,7 +457,8 @@ bool ReadCsvRecording(const std::string& path, const ReadOptions& options, Recor
       }
       column = static_cast<size_t>(index - 1);
     } else {
-      const int index = table.ColumnIndex(wanted);
+      const auto it = std::find(header.begin(), header.end(), wanted);
+      const int index = it == header.end() ? -1 : static_cast<int>(it - header.begin());
       if (index < 0) {
         return Fail(error, context + "no column " + Quoted(wanted) + " (" + wanted_from +
                                "); the columns: " +
@@ -480,48 +483,52 @@ bool ReadCsvRecording(const std::string& path, const ReadOptions& options, Recor
   }
 
   Recording rec;
-  rec.samples = table.columns[column];
-  if (rec.samples.empty()) return Fail(error, context + "the file has no data rows");
-  std::string problem;
-  size_t first_bad = 0;
-  if (!options.allow_non_finite && !CheckFinite(rec.samples, &problem, &first_bad)) {
+  const size_t rows = table.num_rows();
+  const CsvColumnSummary& signal = table.summary(column);
+  if (rows == 0) return Fail(error, context + "the file has no data rows");
+  if (!options.allow_non_finite && signal.nan_count + signal.inf_count > 0) {
+    // As CheckFinite words it for a column held whole.
+    const size_t bad = signal.nan_count + signal.inf_count;
     std::string where;
-    if (table.first_non_finite_column == column + 1) {
-      where = ", line " + std::to_string(table.first_non_finite_line);
+    if (table.first_non_finite_column() == column + 1) {
+      where = ", line " + std::to_string(table.first_non_finite_line());
     }
-    return Fail(error, context + label(column) + " " + problem + where);
+    return Fail(error, context + label(column) + " has " + std::to_string(bad) +
+                           (bad == 1 ? " non-finite sample" : " non-finite samples") + " of " +
+                           std::to_string(rows) + " (" + std::to_string(signal.nan_count) +
+                           " NaN, " + std::to_string(signal.inf_count) +
+                           " infinite); the first at sample index " +
+                           std::to_string(signal.first_non_finite_row) + " (0-based)" + where);
   }
 
-  // Rate from the time column, when there is one.
+  // Rate from the time column, when there is one: its mean step, and its steps within 0.1 % of
+  // it. The step farthest from the mean is the smallest or the largest.
   double time_fs = 0;
   std::string time_problem;
   if (time_column >= 0 && static_cast<size_t>(time_column) != column) {
-    const std::vector<double>& t = table.columns[time_column];
+    const CsvColumnSummary& t = table.summary(static_cast<size_t>(time_column));
     const std::string tlabel = label(time_column);
-    if (t.size() < 2) {
+    if (rows < 2) {
       time_problem = "the time column " + tlabel + " has a single row, so it gives no rate";
     } else {
-      bool finite = true;
-      for (double x : t) finite = finite && std::isfinite(x);
-      const double mean_step = (t.back() - t.front()) / static_cast<double>(t.size() - 1);
+      const bool finite = t.nan_count + t.inf_count == 0;
+      const double mean_step = (t.last_value - t.first_value) / static_cast<double>(rows - 1);
       if (!finite) {
         time_problem = "the time column " + tlabel + " has NaN or infinite values";
       } else if (!(mean_step > 0)) {
         time_problem = "the time column " + tlabel + " does not increase";
       } else {
-        size_t worst = 0;
-        double worst_dev = 0;
-        for (size_t i = 0; i + 1 < t.size(); ++i) {
-          const double dev = std::fabs((t[i + 1] - t[i]) - mean_step);
-          if (dev > worst_dev) {
-            worst_dev = dev;
-            worst = i;
-          }
-        }
+        const double dev_min = std::fabs(t.min_step - mean_step);
+        const double dev_max = std::fabs(t.max_step - mean_step);
+        const bool take_max =
+            dev_max > dev_min || (dev_max == dev_min && t.max_step_row < t.min_step_row);
+        const double worst_dev = take_max ? dev_max : dev_min;
+        const size_t worst = take_max ? t.max_step_row : t.min_step_row;
+        const double worst_step = take_max ? t.max_step : t.min_step;
         if (worst_dev > kTimeStepTolerance * mean_step) {
           time_problem = "the time column " + tlabel + " is not uniform: the step from row " +
                          std::to_string(worst + 1) + " to " + std::to_string(worst + 2) +
-                         " (1-based data rows) is " + Num(t[worst + 1] - t[worst]) +
+                         " (1-based data rows) is " + Num(worst_step) +
                          " s against a mean step of " + Num(mean_step) +
                          " s (more than 0.1 % off), so it gives no rate";
         } else {
@@ -570,7 +577,7 @@ bool ReadCsvRecording(const std::string& path, const ReadOptions& options, Recor
   bool header_unit = false;
   SignalUnit unit = SignalUnit::kG;
   if (has_header) {
-    const std::string lower = Lower(table.header[column]);
+    const std::string lower = Lower(header[column]);
     if (EndsWith(lower, "_m_s2")) {
       header_unit = true;
       unit = SignalUnit::kMetersPerSecondSquared;
@@ -583,7 +590,7 @@ bool ReadCsvRecording(const std::string& path, const ReadOptions& options, Recor
     if (sidecar.has_unit && sidecar.unit != unit) {
       return Fail(error, context + "the sidecar " + Quoted(sidecar.path) +
                              " says unit: " + (sidecar.unit == SignalUnit::kG ? "g" : "m_s2") +
-                             " but the column name " + Quoted(table.header[column]) + " says " +
+                             " but the column name " + Quoted(header[column]) + " says " +
                              SignalUnitName(unit));
     }
     rec.unit = unit;
@@ -596,12 +603,12 @@ bool ReadCsvRecording(const std::string& path, const ReadOptions& options, Recor
     rec.unit_source = "assumed";
   }
 
-  rec.variable = has_header ? table.header[column] : std::to_string(column + 1);
+  rec.variable = has_header ? header[column] : std::to_string(column + 1);
   rec.channel = sidecar.channel.empty() ? rec.variable : sidecar.channel;
   rec.record = fs::path(path).stem().string();
   rec.source = path;
-  // The part asked for (the whole file was read: CSV records are not where memory matters).
-  rec.total_samples = rec.samples.size();
+  // The part asked for, read alone.
+  rec.total_samples = rows;
   if (options.first_sample >= rec.total_samples) {
     return Fail(error, context + "it has " + std::to_string(rec.total_samples) + " samples; sample " +
                            std::to_string(options.first_sample) + " is beyond its end");
@@ -612,11 +619,7 @@ bool ReadCsvRecording(const std::string& path, const ReadOptions& options, Recor
     count = std::min(count, std::max<size_t>(1, static_cast<size_t>(
                                                     std::floor(options.max_duration_s * rec.fs_hz))));
   }
-  if (options.first_sample > 0 || count < rec.total_samples) {
-    rec.samples = std::vector<double>(
-        rec.samples.begin() + static_cast<long>(options.first_sample),
-        rec.samples.begin() + static_cast<long>(options.first_sample + count));
-  }
+  if (!table.ReadColumn(column, options.first_sample, count, &rec.samples, error)) return false;
   rec.first_sample = options.first_sample;
   if (options.hash && !Sha256File(path, &rec.sha256, error)) return false;
   *out = std::move(rec);

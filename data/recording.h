@@ -161,7 +161,9 @@ struct ReadOptions {
   bool allow_non_finite = false;  // keep NaN / infinite samples instead of failing
   // A part of the record: samples first_sample … on, at most max_samples of them and at most
   // max_duration_s seconds (0: no limit). A .mat double channel is then read as that part only
-  // (bounded memory for long records); a CSV is read whole and cut. first_sample beyond the end
+  // (bounded memory for long records); a CSV is checked whole in one pass that keeps no
+  // values (CsvBlockReader: NaN and bad lines are found with their line, wherever they are) and
+  // that part alone is kept. first_sample beyond the end
   // is an error.
   size_t first_sample = 0;
   size_t max_samples = 0;
