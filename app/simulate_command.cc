@@ -17,6 +17,7 @@
 #include "nlohmann/json.hpp"
 #include "reports/run_json.h"
 #include "workflows/run_config.h"
+#include "workflows/simulation_output.h"
 
 namespace bearingcal {
 
@@ -61,46 +62,29 @@ int RunSimulate(const SimulateArgs& args, std::ostream& out, std::ostream& err) 
     }
     run.simulation.duration_s = args.duration_s;
   }
-  const auto start = std::chrono::steady_clock::now();
-  SimulationResult<double> result;
-  if (!Simulate(run.setup, run.params, run.simulation, &result, &error)) {
-    return Fail(err, kExitModelFailure, args.config + ": " + error);
-  }
-  const double wall_s =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  if (!result.step.warning.empty()) err << "bearingcal: warning: " << result.step.warning << "\n";
-
-  const size_t n = result.acceleration.size();
-  const double scale = run.output_in_g ? 1.0 / kStandardGravity : 1.0;
-  std::vector<double> signal(n), time(n);
-  double sum_sq = 0.0, peak = 0.0;
-  for (size_t i = 0; i < n; ++i) {
-    signal[i] = result.acceleration[i] * scale;
-    time[i] = static_cast<double>(i) / result.output_fs_hz;
-    sum_sq += signal[i] * signal[i];
-    peak = std::max(peak, std::fabs(signal[i]));
-  }
-  const double rms = std::sqrt(sum_sq / n);
-  if (ext == "csv") {
-    CsvTable table;
-    table.header = {"time_s", run.output_in_g ? "accel_g" : "accel_m_s2"};
-    table.columns = {time, signal};
-    if (!WriteCsv(args.out, table, &error)) return Fail(err, kExitWriteFailure, error);
-  } else {
-    // The CWRU layout stores g.
-    std::vector<double> in_g(n);
-    for (size_t i = 0; i < n; ++i) in_g[i] = result.acceleration[i] / kStandardGravity;
-    if (!WriteCwruStyleMat(args.out, args.mat_name, in_g, {}, run.setup.shaft_rpm,
-                           result.output_fs_hz, &error)) {
-      return Fail(err, kExitWriteFailure, error);
+  // The signal is streamed to its file as it is made (workflows/simulation_output.h).
+  SimulationOutputOptions output;
+  output.path = args.out;
+  output.mat_name = args.mat_name;
+  SimulationOutput written;
+  SimulationOutputFailure failure = SimulationOutputFailure::kNone;
+  if (!SimulateToFile(run, output, &written, &failure, &error)) {
+    if (failure == SimulationOutputFailure::kModel) {
+      return Fail(err, kExitModelFailure, args.config + ": " + error);
     }
+    return Fail(err, kExitWriteFailure, error);
   }
+  const SimulationResult<double>& result = written.result;
+  const double wall_s = written.wall_s;
+  if (!result.step.warning.empty()) err << "bearingcal: warning: " << result.step.warning << "\n";
+  const size_t n = written.samples;
+  const double rms = written.rms, peak = written.peak;
   const FaultFrequencies f = ComputeFaultFrequencies(run.setup.geometry, run.setup.shaft_rpm);
   const PreparedModel<double>& pm = result.prepared;
   if (!args.json.empty()) {
     const SimulationFacts facts{args.config, args.out,
                                 ext == "mat" ? "g" : (run.output_in_g ? "g" : "m/s^2"), rms, peak,
-                                wall_s};
+                                wall_s, n};
     const json j = SimulationJson(run, result, facts);
     if (!WriteFileAtomic(args.json, j.dump(2) + "\n", &error)) {
       std::remove(args.out.c_str());  // nothing half-done: the signal goes too

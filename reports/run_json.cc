@@ -17,7 +17,7 @@ json SimulationJson(const RunConfig& run, const SimulationResult<double>& result
                     const SimulationFacts& facts) {
   const FaultFrequencies f = ComputeFaultFrequencies(run.setup.geometry, run.setup.shaft_rpm);
   const PreparedModel<double>& pm = result.prepared;
-  const size_t n = result.acceleration.size();
+  const size_t n = facts.samples != 0 ? facts.samples : result.acceleration.size();
   json j = FrequenciesJson(f);
   j["tool_version"] = BEARINGCAL_VERSION;
   j["config"] = facts.config;

@@ -22,6 +22,7 @@ struct SimulationFacts {
   std::string output_unit;  // "g" or "m/s^2"
   double rms = 0, peak = 0;  // of the written signal, in output_unit
   double wall_s = 0;
+  size_t samples = 0;  // of the written signal; 0: result.acceleration.size()
 };
 
 // simulation.json: the fault frequencies, the run (bearing, rig, speed, load, sensor), the

@@ -10,6 +10,7 @@ add_library(bearingcal_workflows
   batch_runner.cc
   config_check.cc
   model_comparison.cc
+  simulation_output.cc
 )
 add_library(bearingcal::workflows ALIAS bearingcal_workflows)
 target_include_directories(bearingcal_workflows PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
