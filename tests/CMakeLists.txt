@@ -93,3 +93,7 @@ target_compile_definitions(reader_budget_test PRIVATE
 # report.json of the twin and of calibrate_131.yaml against tests/golden/ (issue 11: the
 # architecture step changes no number).
 bearingcal_add_test(report_golden_test bearingcal::workflows bearingcal::reports)
+
+# Bounded memory (issue 13): simulate's signal streamed to .mat and CSV is the in-memory file to
+# the byte and a failing run leaves nothing; CSV records read in blocks.
+bearingcal_add_test(stream_output_test bearingcal::workflows)
