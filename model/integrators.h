@@ -103,10 +103,12 @@ void Rk4Step(System& system, double t, double h, State* x, State* k1_out = nullp
   const double t_end = t + h;
   const double half_h = 0.5 * h;
   const Eigen::Index n = x->size();
-  State k1 = State::Zero(n);
-  State k2 = State::Zero(n);
-  State k3 = State::Zero(n);
-  State k4 = State::Zero(n);
+  // Sized, not zeroed: a system writes every component of its *dxdt.
+  State k1, k2, k3, k4;
+  k1.resize(n);
+  k2.resize(n);
+  k3.resize(n);
+  k4.resize(n);
   system(t, *x, &k1);
   State stage = *x + half_h * k1;
   system(t_mid, stage, &k2);
