@@ -17,3 +17,10 @@ add_dependencies(bench_calibrate bearingcal)  # BM_Batch8 runs the command
 # One calibration evaluation, for instruction counts (scripts/count_calibration_instructions.sh).
 add_executable(evaluate_once evaluate_once.cc)
 target_link_libraries(evaluate_once PRIVATE bearingcal::workflows)
+
+# Cost against record length and jointly fitted records (scripts/growth_table.sh, docs/growth.md).
+add_executable(bench_growth bench_growth.cc)
+target_link_libraries(bench_growth PRIVATE bearingcal::workflows benchmark::benchmark)
+target_compile_definitions(bench_growth PRIVATE
+  BEARINGCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  BEARINGCAL_DEFAULT_DATA_DIR="${BEARINGCAL_DEFAULT_DATA_DIR}")
