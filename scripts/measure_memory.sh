@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
 # Peak memory (maximum resident set size, GNU time) and wall time of `bearingcal diagnose` and
 # `bearingcal calibrate` on the shared CWRU records, and of both on a 10-minute 48 kHz record
-# simulated here (230 MB, in OUT; never committed). Prints a markdown table and writes it to
-# OUT/memory.md. Reported, not asserted: the machines are shared.
-#   scripts/measure_memory.sh [OUT]     (default out/memory; needs build/app/bearingcal)
+# simulated here (230 MB, in OUT; never committed); and, each the median of 5 runs, of
+# `bearingcal simulate` of that record to .mat and to CSV (streamed) and of `diagnose` of the
+# CSV (1 GB, in OUT, read in blocks). Prints a markdown table and writes it to OUT/memory.md.
+# Reported, not asserted: the machines are shared.
+#   scripts/measure_memory.sh [OUT]     (default out/memory; needs build/app/bearingcal, or
+#                                        BEARINGCAL=path/to/bearingcal)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 out="${1:-$root/out/memory}"
@@ -49,6 +52,28 @@ measure() {  # label record command...
   read -r kb wall < <(tail -1 "$out/time.txt")  # GNU time puts "Command exited ..." first
   echo "| $label | $record | $((kb / 1024)) | $wall | $rc |" >>"$table"
 }
+measure_median() {  # label record command... : the median of 5 runs (peak RSS and wall apart)
+  local label="$1" record="$2"
+  shift 2
+  local rc=0 kbs=() walls=()
+  for _ in 1 2 3 4 5; do
+    /usr/bin/time -f "%M %e" -o "$out/time.txt" "$@" >/dev/null 2>"$out/stderr.txt" || rc=$?
+    read -r kb wall < <(tail -1 "$out/time.txt")
+    kbs+=("$kb")
+    walls+=("$wall")
+  done
+  local kb_median wall_median
+  kb_median="$(printf '%s\n' "${kbs[@]}" | sort -n | sed -n 3p)"
+  wall_median="$(printf '%s\n' "${walls[@]}" | sort -n | sed -n 3p)"
+  echo "| $label (median of 5) | $record | $((kb_median / 1024)) | $wall_median | $rc |" >>"$table"
+}
+cfg48="$root/configs/runs/cwru_48k_outer_007.yaml"
+measure_median "simulate to .mat" "600 s, 48 kHz" "$B" simulate --config="$cfg48" \
+  --duration_s=600 --out="$out/sim600.mat" --mat_name=long
+measure_median "simulate to CSV" "600 s, 48 kHz" "$B" simulate --config="$cfg48" \
+  --duration_s=600 --out="$out/long48k.csv"
+measure_median diagnose "long48k.csv (600 s, 48 kHz)" "$B" diagnose --record="$out/long48k.csv" \
+  --bearing="$bearing" --rpm=1796
 for f in "$data"/*.mat; do
   measure diagnose "$(basename "$f")" "$B" diagnose --record="$f" --bearing="$bearing"
 done
