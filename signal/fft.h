@@ -14,8 +14,18 @@
 // the process that makes FFTW plans). Execution goes through FFTW's new-array interface, so one
 // plan serves any arrays: arrays with FFTW's SIMD alignment (anything from fftw_malloc, and in
 // practice anything from operator new on x86-64) are transformed in place of the caller's memory;
-// others, and overlapping in/out, are copied through aligned scratch first. The results are the
-// same bits either way. Const execution is thread-safe: any number of threads may run one object
+// others, and overlapping in/out, are copied through aligned scratch first (one scratch pair per
+// thread, thread_local in fft.cc, grown to the largest such transform and kept until the thread
+// exits). The results are the same bits either way.
+//
+// Allocation. Execution allocates nothing on the heap once the plan exists (and, for the copy
+// path, once the thread's scratch has reached the size): a plan made once and reused is the FFT's
+// workspace (tests/allocation_test.cc counts it). Making a plan allocates (FFTW's planner), and
+// so does the first CachedRealFft/CachedComplexFft of a size. FFTW's own buffered plans allocate
+// inside FFTW on every execution (every c2r plan that preserves its input; the r2c plan of some
+// odd sizes); RealFft runs the same arithmetic on its kept scratch instead (fft.cc says how, and
+// checks on each new plan that the bits are the same). ComplexFft takes FFTW's plan as it is: a
+// size FFTW plans with a buffered or generic solver (e.g. 720000) allocates inside FFTW. Const execution is thread-safe: any number of threads may run one object
 // on different arrays at once. Sizes are free (FFTW handles any n ≥ 1), but a 7-smooth n
 // (NextFastFftSize) is several times faster than a size with a large prime factor.
 //
@@ -71,7 +81,9 @@ class RealFft {
  private:
   int n_;
   void* forward_plan_;  // fftw_plan
-  void* inverse_plan_;  // fftw_plan
+  void* inverse_plan_;  // fftw_plan: destroy-input (run on a copy) or FFTW_PRESERVE_INPUT
+  void* r2hc_plan_ = nullptr;  // fftw_plan: the forward as r2hc + reorder, when FFTW's is that
+  bool inverse_destroys_input_ = false;
 };
 
 // Transforms of complex sequences of length n.
