@@ -6,6 +6,7 @@
 #include <cctype>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <map>
@@ -138,6 +139,7 @@ struct DecimatingFir {
 };
 
 constexpr int kChunk = 4 * kLanes;  // outputs accumulated together in registers
+constexpr size_t kMaxTerms = 32;    // convolution terms of a DecimatingFir (13 for the longest)
 
 // Samples per phase stream: leading zeros, the data, trailing zeros for the last chunk.
 size_t StreamLength(const DecimatingFir& f, size_t length) {
@@ -248,9 +250,15 @@ Moments DemodFilterDecimate(const Sample* x_re, const Sample* x_im, size_t lengt
   const size_t stream_len = StreamLength(f, length);
   DemodSplit(x_re, x_im, length, f, stream_len, sr, si);
   // Per term its stream offsets (two for a folded pair of equal taps, one otherwise).
+  // Fixed arrays, not vectors: this runs once per node of the tree, and must not allocate.
   const size_t nf = f.folded.size(), ns = f.single.size();
-  std::vector<size_t> oa(nf + ns), ob(nf + ns);
-  std::vector<Vec4> cf(nf + ns);
+  if (nf + ns > kMaxTerms) {
+    std::fprintf(stderr, "bearingcal/signal/band_selection.cc: %zu FIR terms > %zu\n", nf + ns,
+                 kMaxTerms);
+    std::abort();
+  }
+  size_t oa[kMaxTerms], ob[kMaxTerms];
+  Vec4 cf[kMaxTerms];
   for (size_t t = 0; t < nf + ns; ++t) {
     const DecimatingFir::Term& term = t < nf ? f.folded[t] : f.single[t - nf];
     cf[t] = Splat4(term.coef);
@@ -333,13 +341,23 @@ double RealExcessKurtosis(const std::vector<double>& x) {
   return s4 / (s2 * s2) - 3.0;
 }
 
-// The 1/3-binary tree, depth first; fills map->score.
+// Uninitialised storage of at least n elements, grown (never shrunk) and kept.
+template <typename V>
+V* Grow(std::unique_ptr<V[]>* buffer, size_t* capacity, size_t n) {
+  if (*buffer == nullptr || *capacity < n) {
+    buffer->reset(new V[n]);
+    *capacity = n;
+  }
+  return buffer->get();
+}
+
+// The 1/3-binary tree, depth first; fills map->score. Made once (the filters), then Reset for
+// each record: its buffers grow to the largest record seen and are kept, so a record of a size
+// seen before allocates nothing.
 class Kurtogram {
  public:
-  Kurtogram(int levels, size_t n, BandScoreMap* map)
-      : levels_(levels),
-        map_(map),
-        // h0 = b·e^{iπk/4}: demodulate by 1/8 cycle per sample.
+  Kurtogram()
+      : // h0 = b·e^{iπk/4}: demodulate by 1/8 cycle per sample.
         h0_(Fir1Hamming(16, 0.4), 1, 8, 2),
         // h1[k] = (−1)^{k+1} h0[15 − k] = −e^{−iπ/4}·b[k+1]·e^{i3πk/4} (b symmetric): the
         // prototype advanced by one tap, b[1..16], demodulated by 3/8.
@@ -347,8 +365,13 @@ class Kurtogram {
         // g_j = b3·e^{i2π(1/12 + j/6)k} = b3·e^{i2π(2j+1)k/12}.
         g_{DecimatingFir(Fir1Hamming(24, 0.8 / 3.0), 1, 12, 3),
            DecimatingFir(Fir1Hamming(24, 0.8 / 3.0), 3, 12, 3),
-           DecimatingFir(Fir1Hamming(24, 0.8 / 3.0), 5, 12, 3)} {
-    map->score.assign(2 * levels, {});
+           DecimatingFir(Fir1Hamming(24, 0.8 / 3.0), 5, 12, 3)} {}
+
+  // Sizes map->score (its storage reused) and the buffers for a record of n samples.
+  void Reset(int levels, size_t n, BandScoreMap* map) {
+    levels_ = levels;
+    map_ = map;
+    map->score.resize(2 * levels);
     map->score[0].assign(1, 0.0);
     for (int k = 1; k <= levels; ++k) map->score[2 * k - 1].assign(size_t{1} << k, 0.0);
     for (int k = 0; k <= levels - 2; ++k) map->score[2 * k + 2].assign(3 * (size_t{1} << k), 0.0);
@@ -361,11 +384,11 @@ class Kurtogram {
       offset_[k] = total;
       total += len;
     }
-    child_re_.reset(new Sample[total + 1]);
-    child_im_.reset(new Sample[total + 1]);
+    Grow(&child_re_, &child_capacity_, total + 1);
+    Grow(&child_im_, &child_capacity_im_, total + 1);
     const size_t space = std::max(StreamSpace(g_[0], n), StreamSpace(h0_, n));
-    stream_re_.reset(new Sample[space]);
-    stream_im_.reset(new Sample[space]);
+    Grow(&stream_re_, &stream_capacity_, space);
+    Grow(&stream_im_, &stream_capacity_im_, space);
   }
 
   // Node of depth `depth` and index `index` (depth 0 is the real signal: x_im null).
@@ -406,12 +429,14 @@ class Kurtogram {
     }
   }
 
-  int levels_;
-  BandScoreMap* map_;
+  int levels_ = 0;
+  BandScoreMap* map_ = nullptr;
   DecimatingFir h0_, h1_;
   DecimatingFir g_[3];
   std::vector<size_t> offset_;
   std::unique_ptr<Sample[]> child_re_, child_im_, stream_re_, stream_im_;
+  size_t child_capacity_ = 0, child_capacity_im_ = 0, stream_capacity_ = 0,
+         stream_capacity_im_ = 0;
 };
 
 int DefaultKurtogramLevels(size_t n) {
@@ -507,6 +532,54 @@ double PearsonKurtosis(const double* v, size_t n) {
   return s4 / (s2 * s2);
 }
 
+// An FFTW buffer of at least n elements, grown (never shrunk) and kept.
+template <typename Buf>
+auto GrowFftw(Buf* buffer, size_t* capacity, size_t n, Buf (*alloc)(size_t))
+    -> decltype(buffer->get()) {
+  if (*buffer == nullptr || *capacity < n) {
+    buffer->reset();
+    *buffer = alloc(n);
+    *capacity = n;
+  }
+  return buffer->get();
+}
+
+// The parts of *out a selector writes in full are left to it, so that their storage is reused.
+void ResetScalars(BandSelection* out) {
+  out->lo_hz = out->hi_hz = out->score = 0.0;
+  out->level = 0;
+}
+
+}  // namespace
+
+struct BandSelectionWorkspace::Buffers {
+  // Fast kurtogram: the tree (filters and node buffers) and the record's single-precision copy.
+  std::unique_ptr<Kurtogram> kurtogram;
+  std::unique_ptr<Sample[]> samples;
+  size_t samples_capacity = 0;
+  // Protrugram: the record and its spectrum, and one band's arrays.
+  RealBuf record, envelope;
+  CxBuf spectrum, band, analytic, envelope_spectrum;
+  size_t record_capacity = 0, envelope_capacity = 0, spectrum_capacity = 0, band_capacity = 0,
+         analytic_capacity = 0, envelope_spectrum_capacity = 0;
+  std::vector<double> window, amplitude;
+};
+
+BandSelectionWorkspace::BandSelectionWorkspace() : buffers_(new Buffers) {}
+BandSelectionWorkspace::~BandSelectionWorkspace() = default;
+BandSelectionWorkspace::BandSelectionWorkspace(BandSelectionWorkspace&&) noexcept = default;
+BandSelectionWorkspace& BandSelectionWorkspace::operator=(BandSelectionWorkspace&&) noexcept =
+    default;
+
+namespace {
+
+// The workspace of a call: the caller's, or else this thread's own (kept until the thread exits).
+BandSelectionWorkspace::Buffers& WorkspaceOf(BandSelectionWorkspace* workspace) {
+  if (workspace != nullptr) return workspace->buffers();
+  thread_local BandSelectionWorkspace own;
+  return own.buffers();
+}
+
 }  // namespace
 
 // ---------------------------------------------------------------------------------------------
@@ -582,14 +655,15 @@ bool KurtogramOptions::IsValid(int n, std::string* error) const {
 }
 
 bool SelectBandKurtogram(const std::vector<double>& x, double fs_hz,
-                         const KurtogramOptions& options, BandSelection* out,
-                         std::string* error) {
+                         const KurtogramOptions& options, BandSelection* out, std::string* error,
+                         BandSelectionWorkspace* workspace) {
   if (!CheckSignal(x, fs_hz, error)) return false;
   if (x.size() > static_cast<size_t>(1) << 30) return Fail(error, "the signal x is too long");
   if (!options.IsValid(static_cast<int>(x.size()), error)) return false;
   const int levels = options.levels > 0 ? options.levels : DefaultKurtogramLevels(x.size());
 
-  *out = BandSelection();
+  BandSelectionWorkspace::Buffers& ws = WorkspaceOf(workspace);
+  ResetScalars(out);
   out->method = "kurtogram";
   BandScoreMap& map = out->map;
   map.score_name = "spectral kurtosis";
@@ -598,11 +672,13 @@ bool SelectBandKurtogram(const std::vector<double>& x, double fs_hz,
   double mean = 0.0;
   for (double v : x) mean += v;
   mean /= x.size();
-  std::unique_ptr<Sample[]> xs(new Sample[x.size()]);
+  Sample* xs = Grow(&ws.samples, &ws.samples_capacity, x.size());
   for (size_t i = 0; i < x.size(); ++i) xs[i] = static_cast<Sample>(x[i] - mean);
-  Kurtogram tree(levels, x.size(), &map);  // sizes map.score
+  if (ws.kurtogram == nullptr) ws.kurtogram = std::make_unique<Kurtogram>();
+  Kurtogram& tree = *ws.kurtogram;
+  tree.Reset(levels, x.size(), &map);  // sizes map.score
   map.score[0][0] = RealExcessKurtosis(x);
-  tree.Process(xs.get(), nullptr, x.size(), 0, 0);
+  tree.Process(xs, nullptr, x.size(), 0, 0);
 
   // Row geometry.
   const size_t rows = map.score.size();
@@ -648,8 +724,8 @@ bool SelectBandKurtogram(const std::vector<double>& x, double fs_hz,
 }
 
 bool SelectBandProtrugram(const std::vector<double>& x, double fs_hz,
-                          const ProtrugramOptions& options, BandSelection* out,
-                          std::string* error) {
+                          const ProtrugramOptions& options, BandSelection* out, std::string* error,
+                          BandSelectionWorkspace* workspace) {
   if (!CheckSignal(x, fs_hz, error)) return false;
   if (!options.IsValid(fs_hz, error)) return false;
   const double nyq = 0.5 * fs_hz;
@@ -679,35 +755,44 @@ bool SelectBandProtrugram(const std::vector<double>& x, double fs_hz,
                            Num(env_hi) + "] Hz (ProtrugramOptions.envelope_min_hz/max_hz): " +
                            "at the resolution " + Num(df) + " Hz it holds fewer than 8 bins");
   }
+  BandSelectionWorkspace::Buffers& ws = WorkspaceOf(workspace);
   PlanCache& plans = PlanCache::Get();
-  CxBuf spec = AllocCx(n / 2 + 1);
+  fftw_complex* spec = GrowFftw(&ws.spectrum, &ws.spectrum_capacity, n / 2 + 1, AllocCx);
   {
-    RealBuf xin = AllocReal(n);
+    double* xin = GrowFftw(&ws.record, &ws.record_capacity, n, AllocReal);
     double mean = 0.0;
     for (size_t i = 0; i < n; ++i) mean += x[i];
     mean /= n;
     for (size_t i = 0; i < n; ++i) xin[i] = x[i] - mean;
-    fftw_execute_dft_r2c(plans.RealForward(static_cast<int>(n)), xin.get(), spec.get());
+    fftw_execute_dft_r2c(plans.RealForward(static_cast<int>(n)), xin, spec);
   }
   const long nbins = static_cast<long>(n / 2);
 
-  *out = BandSelection();
+  ResetScalars(out);
   out->method = "protrugram";
   BandScoreMap& map = out->map;
   map.score_name = "kurtosis of envelope-spectrum amplitudes";
-  map.bandwidth_hz = {bw};
-  map.level = {0.0};
-  map.center_hz.assign(1, {});
-  map.score.assign(1, {});
+  map.bandwidth_hz.assign(1, bw);
+  map.level.assign(1, 0.0);
+  map.center_hz.resize(1);
+  map.score.resize(1);
   std::vector<double>& centers = map.center_hz[0];
   std::vector<double>& scores = map.score[0];
+  centers.clear();
+  scores.clear();
 
   // Per band: its bins at base band in M ≥ 2K points, inverse FFT, |z|², mean off, Hann, FFT.
   // A band holds at most band_bins + 1 bins; one M serves every band.
   const size_t m = NextSmooth(static_cast<size_t>(2 * std::max(band_bins + 1, env_j_hi + 1)));
-  CxBuf zf = AllocCx(m), zt = AllocCx(m), ef = AllocCx(m / 2 + 1);
-  RealBuf e = AllocReal(m);
-  std::vector<double> window(m), amp(env_j_hi - env_j_lo + 1);
+  fftw_complex* zf = GrowFftw(&ws.band, &ws.band_capacity, m, AllocCx);
+  fftw_complex* zt = GrowFftw(&ws.analytic, &ws.analytic_capacity, m, AllocCx);
+  fftw_complex* ef =
+      GrowFftw(&ws.envelope_spectrum, &ws.envelope_spectrum_capacity, m / 2 + 1, AllocCx);
+  double* e = GrowFftw(&ws.envelope, &ws.envelope_capacity, m, AllocReal);
+  std::vector<double>& window = ws.window;
+  std::vector<double>& amp = ws.amplitude;
+  window.resize(m);
+  amp.resize(env_j_hi - env_j_lo + 1);
   for (size_t j = 0; j < m; ++j) window[j] = 0.5 - 0.5 * std::cos(2.0 * kPi * j / m);
   const fftw_plan backward = plans.ComplexBackward(static_cast<int>(m));
   const fftw_plan forward = plans.RealForward(static_cast<int>(m));
@@ -722,7 +807,7 @@ bool SelectBandProtrugram(const std::vector<double>& x, double fs_hz,
       zf[j][1] = spec[k_lo + j][1];
     }
     for (size_t j = kk; j < m; ++j) zf[j][0] = zf[j][1] = 0.0;
-    fftw_execute_dft(backward, zf.get(), zt.get());
+    fftw_execute_dft(backward, zf, zt);
     double mean = 0.0;
     for (size_t j = 0; j < m; ++j) {
       const double p = zt[j][0] * zt[j][0] + zt[j][1] * zt[j][1];
@@ -731,7 +816,7 @@ bool SelectBandProtrugram(const std::vector<double>& x, double fs_hz,
     }
     mean /= m;
     for (size_t j = 0; j < m; ++j) e[j] = (e[j] - mean) * window[j];
-    fftw_execute_dft_r2c(forward, e.get(), ef.get());
+    fftw_execute_dft_r2c(forward, e, ef);
     for (long j = env_j_lo; j <= env_j_hi; ++j) {
       amp[j - env_j_lo] = std::hypot(ef[j][0], ef[j][1]);
     }

@@ -80,6 +80,7 @@
 #ifndef BEARINGCAL_SIGNAL_BAND_SELECTION_H_
 #define BEARINGCAL_SIGNAL_BAND_SELECTION_H_
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -130,18 +131,42 @@ struct KurtogramOptions {
   bool IsValid(int n, std::string* error) const;
 };
 
+// The scratch of the two selectors: the kurtogram's filter bank and node buffers, the record's
+// single-precision copy, the Protrugram's spectrum and band arrays. Made once and passed to every
+// call (the last argument), it grows to the largest record it has seen and keeps that: a second
+// call on a record of the same length, with the same *out, allocates nothing on the heap
+// (tests/allocation_test.cc). Without one (nullptr, the default) a call uses a workspace of the
+// calling thread (thread_local, kept until the thread exits). Not for concurrent calls: one per
+// thread. The results are the same bits with any workspace.
+class BandSelectionWorkspace {
+ public:
+  BandSelectionWorkspace();
+  ~BandSelectionWorkspace();
+  BandSelectionWorkspace(BandSelectionWorkspace&&) noexcept;
+  BandSelectionWorkspace& operator=(BandSelectionWorkspace&&) noexcept;
+  BandSelectionWorkspace(const BandSelectionWorkspace&) = delete;
+  BandSelectionWorkspace& operator=(const BandSelectionWorkspace&) = delete;
+
+  struct Buffers;  // defined in band_selection.cc
+  Buffers& buffers() { return *buffers_; }
+
+ private:
+  std::unique_ptr<Buffers> buffers_;
+};
+
 // Protrugram band selection on x sampled at fs_hz. Fails with a message if x is empty or holds a
 // non-finite value, fs_hz is not positive, the options are invalid, or the record is too short
 // for the bandwidth (fewer than 16 FFT bins per band or 8 scored envelope bins).
 bool SelectBandProtrugram(const std::vector<double>& x, double fs_hz,
-                          const ProtrugramOptions& options, BandSelection* out,
-                          std::string* error);
+                          const ProtrugramOptions& options, BandSelection* out, std::string* error,
+                          BandSelectionWorkspace* workspace = nullptr);
 
 // Fast-kurtogram band selection on x sampled at fs_hz. Fails with a message if x is empty or
 // holds a non-finite value, fs_hz is not positive, or the record is too short (< 256 samples for
 // one level).
 bool SelectBandKurtogram(const std::vector<double>& x, double fs_hz,
-                         const KurtogramOptions& options, BandSelection* out, std::string* error);
+                         const KurtogramOptions& options, BandSelection* out, std::string* error,
+                         BandSelectionWorkspace* workspace = nullptr);
 
 // The band [lo_hz, hi_hz] as given; checks 0 ≤ lo < hi ≤ fs/2. The map is empty, method "fixed".
 bool FixedBand(double lo_hz, double hi_hz, double fs_hz, BandSelection* out, std::string* error);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <tuple>
 
 #include "model/scalar.h"
 #include "signal/fft.h"
@@ -116,20 +117,37 @@ bool CheckRecord(const std::vector<T>& x, std::string* error) {
   return true;
 }
 
-// Scratch arrays, kept per thread and reused from call to call: fresh multi-megabyte buffers on
-// every call would cost more in page faults than the FFTs themselves.
-struct Workspace {
-  std::vector<double> padded;                 // M
+}  // namespace
+
+// Scratch arrays, reused from call to call: fresh multi-megabyte buffers on every call would cost
+// more in page faults than the FFTs themselves.
+struct EnvelopeWorkspace::Buffers {
+  BandPlan plan;                               // this call's plan (its gain array reused)
+  std::vector<double> padded;                  // M
   std::vector<std::complex<double>> spectrum;  // M/2 + 1
   std::vector<std::complex<double>> band;      // K
   ComplexChannels z;                           // channels × K
   std::vector<std::vector<double>> envelope;   // channels × K
   ComplexChannels envelope_spectra;            // channels × (K/2 + 1)
+  PrewhitenWorkspace prewhiten;                // the pre-whitening's scratch
+  // The pre-whitened record, one per sample type.
+  std::tuple<std::vector<double>, std::vector<Jet>, std::vector<Jet4>> whitened;
 };
 
-Workspace& ThreadWorkspace() {
-  thread_local Workspace workspace;
-  return workspace;
+EnvelopeWorkspace::EnvelopeWorkspace() : buffers_(new Buffers) {}
+EnvelopeWorkspace::~EnvelopeWorkspace() = default;
+EnvelopeWorkspace::EnvelopeWorkspace(EnvelopeWorkspace&&) noexcept = default;
+EnvelopeWorkspace& EnvelopeWorkspace::operator=(EnvelopeWorkspace&&) noexcept = default;
+
+namespace {
+
+using Workspace = EnvelopeWorkspace::Buffers;
+
+// The workspace of a call: the caller's, or else this thread's own (kept until the thread exits).
+Workspace& WorkspaceOf(EnvelopeWorkspace* workspace) {
+  if (workspace != nullptr) return workspace->buffers();
+  thread_local EnvelopeWorkspace own;
+  return own.buffers();
 }
 
 template <typename V>
@@ -143,8 +161,8 @@ template <typename T>
 void AnalyticChannels(const std::vector<T>& x, const BandPlan& plan, bool prewhiten,
                       Workspace* ws) {
   using Channels = ScalarChannels<T>;
-  std::vector<T> whitened;
-  if (prewhiten) whitened = CepstrumPrewhiten(x);
+  std::vector<T>& whitened = std::get<std::vector<T>>(ws->whitened);
+  if (prewhiten) CepstrumPrewhiten(x, &whitened, &ws->prewhiten);
   const std::vector<T>& source = prewhiten ? whitened : x;
   const RealFft& forward = CachedRealFft(plan.m);
   const ComplexFft& inverse = CachedComplexFft(plan.k);
@@ -265,12 +283,13 @@ bool EnvelopeOptions::IsValid(double fs_hz, std::string* error) const {
 
 template <typename T>
 bool ComputeEnvelopeSpectrum(const std::vector<T>& x, double fs_hz, const EnvelopeOptions& options,
-                             EnvelopeSpectrum<T>* out, std::string* error) {
+                             EnvelopeSpectrum<T>* out, std::string* error,
+                             EnvelopeWorkspace* workspace) {
   if (!options.IsValid(fs_hz, error) || !CheckRecord(x, error)) return false;
-  BandPlan plan;
+  Workspace* ws = &WorkspaceOf(workspace);
+  BandPlan& plan = ws->plan;
   if (!MakeBandPlan(static_cast<int>(x.size()), fs_hz, options, &plan, error)) return false;
   // Every failure is caught above, so *out is written only on success. Its vectors are reused.
-  Workspace* ws = &ThreadWorkspace();
   AnalyticChannels(x, plan, options.prewhiten, ws);
   SpectrumOfEnvelope(plan, options, ws, &out->amplitude);
   out->frequency_hz.resize(plan.k_max + 1);
@@ -290,11 +309,12 @@ bool ComputeEnvelopeSpectrum(const std::vector<T>& x, double fs_hz, const Envelo
 
 template <typename T>
 bool BandAnalyticSignal(const std::vector<T>& x, double fs_hz, const EnvelopeOptions& options,
-                        std::vector<std::complex<T>>* z, double* z_fs_hz, std::string* error) {
+                        std::vector<std::complex<T>>* z, double* z_fs_hz, std::string* error,
+                        EnvelopeWorkspace* workspace) {
   if (!options.IsValid(fs_hz, error) || !CheckRecord(x, error)) return false;
-  BandPlan plan;
+  Workspace* ws = &WorkspaceOf(workspace);
+  BandPlan& plan = ws->plan;
   if (!MakeBandPlan(static_cast<int>(x.size()), fs_hz, options, &plan, error)) return false;
-  Workspace* ws = &ThreadWorkspace();
   AnalyticChannels(x, plan, options.prewhiten, ws);
   z->resize(plan.length);
   for (int j = 0; j < plan.length; ++j) (*z)[j] = Gather<T>(ws->z, j);
@@ -304,36 +324,41 @@ bool BandAnalyticSignal(const std::vector<T>& x, double fs_hz, const EnvelopeOpt
 
 template <typename T>
 bool BandAnalyticSignal(const std::vector<T>& x, double fs_hz, double lo_hz, double hi_hz,
-                        std::vector<std::complex<T>>* z, double* z_fs_hz, std::string* error) {
+                        std::vector<std::complex<T>>* z, double* z_fs_hz, std::string* error,
+                        EnvelopeWorkspace* workspace) {
   EnvelopeOptions options;
   options.band_lo_hz = lo_hz;
   options.band_hi_hz = hi_hz;
-  return BandAnalyticSignal(x, fs_hz, options, z, z_fs_hz, error);
+  return BandAnalyticSignal(x, fs_hz, options, z, z_fs_hz, error, workspace);
 }
 
 template bool ComputeEnvelopeSpectrum<double>(const std::vector<double>&, double,
                                               const EnvelopeOptions&, EnvelopeSpectrum<double>*,
-                                              std::string*);
+                                              std::string*, EnvelopeWorkspace*);
 template bool ComputeEnvelopeSpectrum<Jet>(const std::vector<Jet>&, double,
                                             const EnvelopeOptions&, EnvelopeSpectrum<Jet>*,
-                                            std::string*);
+                                            std::string*, EnvelopeWorkspace*);
 template bool ComputeEnvelopeSpectrum<Jet4>(const std::vector<Jet4>&, double,
                                             const EnvelopeOptions&, EnvelopeSpectrum<Jet4>*,
-                                            std::string*);
+                                            std::string*, EnvelopeWorkspace*);
 template bool BandAnalyticSignal<double>(const std::vector<double>&, double, double, double,
                                          std::vector<std::complex<double>>*, double*,
-                                         std::string*);
+                                         std::string*, EnvelopeWorkspace*);
 template bool BandAnalyticSignal<Jet>(const std::vector<Jet>&, double, double, double,
-                                       std::vector<std::complex<Jet>>*, double*, std::string*);
+                                       std::vector<std::complex<Jet>>*, double*, std::string*,
+                                       EnvelopeWorkspace*);
 template bool BandAnalyticSignal<Jet4>(const std::vector<Jet4>&, double, double, double,
-                                       std::vector<std::complex<Jet4>>*, double*, std::string*);
+                                       std::vector<std::complex<Jet4>>*, double*, std::string*,
+                                       EnvelopeWorkspace*);
 template bool BandAnalyticSignal<double>(const std::vector<double>&, double,
                                          const EnvelopeOptions&,
                                          std::vector<std::complex<double>>*, double*,
-                                         std::string*);
+                                         std::string*, EnvelopeWorkspace*);
 template bool BandAnalyticSignal<Jet>(const std::vector<Jet>&, double, const EnvelopeOptions&,
-                                       std::vector<std::complex<Jet>>*, double*, std::string*);
+                                       std::vector<std::complex<Jet>>*, double*, std::string*,
+                                       EnvelopeWorkspace*);
 template bool BandAnalyticSignal<Jet4>(const std::vector<Jet4>&, double, const EnvelopeOptions&,
-                                       std::vector<std::complex<Jet4>>*, double*, std::string*);
+                                       std::vector<std::complex<Jet4>>*, double*, std::string*,
+                                       EnvelopeWorkspace*);
 
 }  // namespace bearingcal

@@ -54,9 +54,9 @@
 // is then flat to < 1e-6 a few 1/τ away from the ends). The window suppresses both ends.
 //
 // Speed. One real FFT of size M, one complex inverse FFT and one real FFT of size K, all on
-// cached plans (fft.h) with cached windows (spectrum.h), in scratch arrays that each calling
-// thread keeps and reuses (about 16 (M + 3K) bytes per channel): ≈ 1 ms for a 10 s record at
-// 12 kHz and a 2 kHz band. Thread-safe.
+// cached plans (fft.h) with cached windows (spectrum.h), in the scratch arrays of an
+// EnvelopeWorkspace (about 16 (M + 3K) bytes per channel): the caller's, or one that each calling
+// thread keeps and reuses: ≈ 1 ms for a 10 s record at 12 kHz and a 2 kHz band. Thread-safe.
 //
 // Jets (STYLE.md 3, 5). Every function is a template on the sample type T, compiled for double
 // and Jet. Steps 0–3, 5 and 6 up to |U| are linear and run on the value and on
@@ -77,6 +77,7 @@
 #define BEARINGCAL_SIGNAL_ENVELOPE_H_
 
 #include <complex>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -107,6 +108,29 @@ struct EnvelopeOptions {
   bool IsValid(double fs_hz, std::string* error) const;
 };
 
+// The scratch of the envelope functions (the record's padded copy and spectrum, the analytic
+// signal, the envelope and its spectrum, per channel; the band's gains; the pre-whitening's).
+// Made once and passed to every call (the last argument), it grows to the largest sizes it has
+// seen and keeps them: a second call of the same sizes, with the same *out (or *z), allocates
+// nothing on the heap (tests/allocation_test.cc). A call without one (nullptr, the default) uses
+// a workspace of the calling thread (thread_local, kept until the thread exits), so the free
+// functions do not allocate in steady state either. Not for concurrent calls: one per thread.
+class EnvelopeWorkspace {
+ public:
+  EnvelopeWorkspace();
+  ~EnvelopeWorkspace();
+  EnvelopeWorkspace(EnvelopeWorkspace&&) noexcept;
+  EnvelopeWorkspace& operator=(EnvelopeWorkspace&&) noexcept;
+  EnvelopeWorkspace(const EnvelopeWorkspace&) = delete;
+  EnvelopeWorkspace& operator=(const EnvelopeWorkspace&) = delete;
+
+  struct Buffers;  // defined in envelope.cc
+  Buffers& buffers() { return *buffers_; }
+
+ private:
+  std::unique_ptr<Buffers> buffers_;
+};
+
 template <typename T>
 struct EnvelopeSpectrum {
   std::vector<double> frequency_hz;  // k·δ, k = 0 … k_max: identical for records of equal N, fs
@@ -127,7 +151,8 @@ struct EnvelopeSpectrum {
 // T = double or Jet.
 template <typename T>
 bool ComputeEnvelopeSpectrum(const std::vector<T>& x, double fs_hz, const EnvelopeOptions& options,
-                             EnvelopeSpectrum<T>* out, std::string* error);
+                             EnvelopeSpectrum<T>* out, std::string* error,
+                             EnvelopeWorkspace* workspace = nullptr);
 
 // The complex analytic signal of x band-passed to [lo_hz, hi_hz] (a brick wall, no pre-whitening),
 // shifted to baseband, steps 1–4: z[j] = x_a(t_j) e^{−2πi k_a δ t_j} at t_j = j/f_z, j = 0 … L − 1
@@ -136,42 +161,45 @@ bool ComputeEnvelopeSpectrum(const std::vector<T>& x, double fs_hz, const Envelo
 // ComputeEnvelopeSpectrum.
 template <typename T>
 bool BandAnalyticSignal(const std::vector<T>& x, double fs_hz, double lo_hz, double hi_hz,
-                        std::vector<std::complex<T>>* z, double* z_fs_hz, std::string* error);
+                        std::vector<std::complex<T>>* z, double* z_fs_hz, std::string* error,
+                        EnvelopeWorkspace* workspace = nullptr);
 
 // The same with the band, taper, pre-whitening and max_frequency_hz of `options` (the latter only
 // through K).
 template <typename T>
 bool BandAnalyticSignal(const std::vector<T>& x, double fs_hz, const EnvelopeOptions& options,
-                        std::vector<std::complex<T>>* z, double* z_fs_hz, std::string* error);
+                        std::vector<std::complex<T>>* z, double* z_fs_hz, std::string* error,
+                        EnvelopeWorkspace* workspace = nullptr);
 
 extern template bool ComputeEnvelopeSpectrum<double>(const std::vector<double>&, double,
                                                      const EnvelopeOptions&,
-                                                     EnvelopeSpectrum<double>*, std::string*);
+                                                     EnvelopeSpectrum<double>*, std::string*,
+                                                     EnvelopeWorkspace*);
 extern template bool ComputeEnvelopeSpectrum<Jet>(
     const std::vector<Jet>&, double, const EnvelopeOptions&,
-    EnvelopeSpectrum<Jet>*, std::string*);
+    EnvelopeSpectrum<Jet>*, std::string*, EnvelopeWorkspace*);
 extern template bool ComputeEnvelopeSpectrum<Jet4>(
     const std::vector<Jet4>&, double, const EnvelopeOptions&,
-    EnvelopeSpectrum<Jet4>*, std::string*);
+    EnvelopeSpectrum<Jet4>*, std::string*, EnvelopeWorkspace*);
 extern template bool BandAnalyticSignal<double>(const std::vector<double>&, double, double, double,
                                                 std::vector<std::complex<double>>*, double*,
-                                                std::string*);
+                                                std::string*, EnvelopeWorkspace*);
 extern template bool BandAnalyticSignal<Jet>(
     const std::vector<Jet>&, double, double, double,
-    std::vector<std::complex<Jet>>*, double*, std::string*);
+    std::vector<std::complex<Jet>>*, double*, std::string*, EnvelopeWorkspace*);
 extern template bool BandAnalyticSignal<Jet4>(
     const std::vector<Jet4>&, double, double, double,
-    std::vector<std::complex<Jet4>>*, double*, std::string*);
+    std::vector<std::complex<Jet4>>*, double*, std::string*, EnvelopeWorkspace*);
 extern template bool BandAnalyticSignal<double>(const std::vector<double>&, double,
                                                 const EnvelopeOptions&,
                                                 std::vector<std::complex<double>>*, double*,
-                                                std::string*);
+                                                std::string*, EnvelopeWorkspace*);
 extern template bool BandAnalyticSignal<Jet>(
     const std::vector<Jet>&, double, const EnvelopeOptions&,
-    std::vector<std::complex<Jet>>*, double*, std::string*);
+    std::vector<std::complex<Jet>>*, double*, std::string*, EnvelopeWorkspace*);
 extern template bool BandAnalyticSignal<Jet4>(
     const std::vector<Jet4>&, double, const EnvelopeOptions&,
-    std::vector<std::complex<Jet4>>*, double*, std::string*);
+    std::vector<std::complex<Jet4>>*, double*, std::string*, EnvelopeWorkspace*);
 
 }  // namespace bearingcal
 

@@ -229,16 +229,22 @@ double ToDb(double amplitude, double reference) {
 }
 
 template <typename T>
-std::vector<T> CepstrumPrewhiten(const std::vector<T>& x) {
+void CepstrumPrewhiten(const std::vector<T>& x, std::vector<T>* out,
+                       PrewhitenWorkspace* workspace) {
   using Channels = ScalarChannels<T>;
   using std::sqrt;
   const int n = static_cast<int>(x.size());
-  if (n == 0) return {};
+  if (n == 0) {
+    out->clear();
+    return;
+  }
   const RealFft& fft = CachedRealFft(n);
   const int bins = n / 2 + 1;
-  std::vector<double> buffer(n);
-  std::vector<std::vector<std::complex<double>>> spectra(Channels::kCount,
-                                                         std::vector<std::complex<double>>(bins));
+  std::vector<double>& buffer = workspace->buffer;
+  std::vector<std::vector<std::complex<double>>>& spectra = workspace->spectra;
+  buffer.resize(n);
+  spectra.resize(Channels::kCount);
+  for (auto& spectrum : spectra) spectrum.resize(bins);
   for (int c = 0; c < Channels::kCount; ++c) {
     for (int j = 0; j < n; ++j) buffer[j] = Channels::Get(x[j], c);
     fft.Forward(buffer.data(), spectra[c].data());
@@ -264,11 +270,18 @@ std::vector<T> CepstrumPrewhiten(const std::vector<T>& x) {
       spectra[c][k] = {Channels::Get(re, c), Channels::Get(im, c)};
     }
   }
-  std::vector<T> out(n, T(0.0));
+  out->assign(n, T(0.0));
   for (int c = 0; c < Channels::kCount; ++c) {
     fft.Inverse(spectra[c].data(), buffer.data());
-    for (int j = 0; j < n; ++j) Channels::Set(c, buffer[j], &out[j]);
+    for (int j = 0; j < n; ++j) Channels::Set(c, buffer[j], &(*out)[j]);
   }
+}
+
+template <typename T>
+std::vector<T> CepstrumPrewhiten(const std::vector<T>& x) {
+  PrewhitenWorkspace workspace;
+  std::vector<T> out;
+  CepstrumPrewhiten(x, &out, &workspace);
   return out;
 }
 
@@ -277,5 +290,12 @@ template std::vector<Jet> CepstrumPrewhiten<Jet>(
     const std::vector<Jet>& x);
 template std::vector<Jet4> CepstrumPrewhiten<Jet4>(
     const std::vector<Jet4>& x);
+
+template void CepstrumPrewhiten<double>(const std::vector<double>&, std::vector<double>*,
+                                        PrewhitenWorkspace*);
+template void CepstrumPrewhiten<Jet>(const std::vector<Jet>&, std::vector<Jet>*,
+                                     PrewhitenWorkspace*);
+template void CepstrumPrewhiten<Jet4>(const std::vector<Jet4>&, std::vector<Jet4>*,
+                                      PrewhitenWorkspace*);
 
 }  // namespace bearingcal

@@ -50,6 +50,7 @@
 #ifndef BEARINGCAL_SIGNAL_SPECTRUM_H_
 #define BEARINGCAL_SIGNAL_SPECTRUM_H_
 
+#include <complex>
 #include <string>
 #include <vector>
 
@@ -104,16 +105,36 @@ std::vector<double> AmplitudeSpectrum(const std::vector<double>& x, WindowKind w
 // 20 log10(amplitude/reference) dB, floored at −300 dB (so 0 gives −300). reference > 0.
 double ToDb(double amplitude, double reference = 1.0);
 
+// Scratch of CepstrumPrewhiten: one real buffer of n and the spectra of every channel. Made once
+// and passed to every call, it is sized by the first call of a length and reused, so that a
+// second call of the same length (and scalar type) allocates nothing. Its contents between calls
+// mean nothing. One workspace per thread: a workspace is not shared by concurrent calls.
+struct PrewhitenWorkspace {
+  std::vector<double> buffer;
+  std::vector<std::vector<std::complex<double>>> spectra;
+};
+
 // Cepstrum pre-whitening x_cpw = IFFT(X/|X|) (see the header comment); same length as x.
-// T = double or Jet.
+// T = double or Jet. The first form allocates its result and its scratch on every call; the
+// second writes *out (resized to x.size(), its storage reused; out may be &x) with the scratch of
+// *workspace. Both give the same bits.
 template <typename T>
 std::vector<T> CepstrumPrewhiten(const std::vector<T>& x);
+template <typename T>
+void CepstrumPrewhiten(const std::vector<T>& x, std::vector<T>* out,
+                       PrewhitenWorkspace* workspace);
 
 extern template std::vector<double> CepstrumPrewhiten<double>(const std::vector<double>& x);
 extern template std::vector<Jet> CepstrumPrewhiten<Jet>(
     const std::vector<Jet>& x);
 extern template std::vector<Jet4> CepstrumPrewhiten<Jet4>(
     const std::vector<Jet4>& x);
+extern template void CepstrumPrewhiten<double>(const std::vector<double>&, std::vector<double>*,
+                                               PrewhitenWorkspace*);
+extern template void CepstrumPrewhiten<Jet>(const std::vector<Jet>&, std::vector<Jet>*,
+                                            PrewhitenWorkspace*);
+extern template void CepstrumPrewhiten<Jet4>(const std::vector<Jet4>&, std::vector<Jet4>*,
+                                             PrewhitenWorkspace*);
 
 }  // namespace bearingcal
 
