@@ -70,7 +70,9 @@ bool SegmentPowers(const std::vector<T>& x, double fs_hz, const EnvelopeOptions&
                    const std::vector<double>& shape_edges_hz, const FeatureOptions& o,
                    double fault_hz, std::vector<T>* powers, std::vector<double>* floors,
                    std::string* error) {
-  EnvelopeSpectrum<T> ses;
+  // The spectra are kept per thread (as the envelope's workspace is, signal/envelope.h), so that
+  // an evaluation of a segment allocates no new SES arrays.
+  thread_local EnvelopeSpectrum<T> ses, sj;
   if (!ComputeEnvelopeSpectrum(x, fs_hz, envelope, &ses, error)) return false;
   powers->clear();
   if (floors != nullptr) floors->clear();
@@ -88,7 +90,6 @@ bool SegmentPowers(const std::vector<T>& x, double fs_hz, const EnvelopeOptions&
     e.band_lo_hz = shape_edges_hz[j];
     e.band_hi_hz = shape_edges_hz[j + 1];
     e.max_frequency_hz = std::min(0.5 * fs_hz, 2.0 * fault_hz);
-    EnvelopeSpectrum<T> sj;
     if (!ComputeEnvelopeSpectrum(x, fs_hz, e, &sj, error)) return false;
     powers->push_back(LinePower(sj, fault_hz, o.line_half_width_bins));
     if (floors != nullptr) floor_of(sj, fault_hz);
@@ -118,8 +119,11 @@ std::vector<T> SpectrumBandPowers(const std::vector<T>& x, double fs_hz,
   const int n = static_cast<int>(x.size());
   const RealFft& fft = CachedRealFft(n);
   const std::vector<double>& w = CachedWindow(WindowKind::kHann, n);
-  std::vector<double> in(n);
-  std::vector<std::vector<std::complex<double>>> spectra(Channels::kCount);
+  // Scratch kept per thread: every sample of it is written before it is read.
+  thread_local std::vector<double> in;
+  thread_local std::vector<std::vector<std::complex<double>>> spectra;
+  in.resize(n);
+  spectra.resize(Channels::kCount);
   for (int c = 0; c < Channels::kCount; ++c) {
     for (int j = 0; j < n; ++j) in[j] = w[j] * Channels::Get(x[j], c);
     spectra[c].resize(n / 2 + 1);

@@ -105,7 +105,8 @@ bool DiagnoseRecordingInBlocks(const Recording& rec, int blocks, const BlockRead
 
   // Band selection on the (optionally pre-whitened) signal.
   std::vector<double> x = rec.samples;
-  if (options.prewhiten) x = CepstrumPrewhiten(x);
+  PrewhitenWorkspace prewhiten;  // one scratch for every block
+  if (options.prewhiten) CepstrumPrewhiten(x, &x, &prewhiten);
   if (!SelectBand(x, rec, options.band, ses_max, &out->band, error)) return false;
   std::string why;
   EnvelopeOptions eo;
@@ -119,6 +120,7 @@ bool DiagnoseRecordingInBlocks(const Recording& rec, int blocks, const BlockRead
     return false;
   }
   // The other blocks: the same band and options, their SES averaged with block 0's.
+  EnvelopeSpectrum<double> block;
   for (int k = 1; k < blocks; ++k) {
     if (!next_block(k, &x, &why)) {
       if (error) *error = rec.source + ": block " + std::to_string(k) + ": " + why;
@@ -130,8 +132,7 @@ bool DiagnoseRecordingInBlocks(const Recording& rec, int blocks, const BlockRead
                           std::to_string(rec.samples.size());
       return false;
     }
-    if (options.prewhiten) x = CepstrumPrewhiten(x);
-    EnvelopeSpectrum<double> block;
+    if (options.prewhiten) CepstrumPrewhiten(x, &x, &prewhiten);
     if (!ComputeEnvelopeSpectrum(x, rec.fs_hz, eo, &block, &why)) {
       if (error) *error = rec.source + ": block " + std::to_string(k) + ": envelope spectrum: " + why;
       return false;
