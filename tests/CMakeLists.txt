@@ -45,6 +45,9 @@ bearingcal_add_test(transfer_path_test bearingcal::workflows)
 bearingcal_add_test(slip_test bearingcal::workflows)
 bearingcal_add_test(model_comparison_test bearingcal::reports)
 bearingcal_add_test(diagnose_test bearingcal::workflows bearingcal::reports)
+# No heap allocation in the kernels' steady state (issue 13): this binary replaces operator new and
+# malloc with counting versions, so it stays a binary of its own.
+bearingcal_add_test(allocation_test bearingcal::signal bearingcal::model PkgConfig::FFTW3)
 add_dependencies(cli_test bearingcal)
 target_compile_definitions(cli_test PRIVATE BEARINGCAL_EXE="$<TARGET_FILE:bearingcal>")
 
