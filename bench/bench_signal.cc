@@ -3,6 +3,10 @@
 // selection, and the whole diagnosis of a real CWRU record (read + band + SES + verdict).
 //
 //   ./build/bench/bench_signal --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+//
+// The kernels reuse their workspaces (docs/architecture.md, "Workspaces"), so BM_FastKurtogram and
+// BM_SquaredEnvelopeSpectrum take the same time under glibc's default allocator as under a large
+// mmap threshold: scripts/bench_allocator.sh runs this binary both ways and prints the ratio.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
