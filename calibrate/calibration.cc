@@ -162,9 +162,12 @@ class RecordEvaluator {
       return true;
     }
     ++jacobians_computed_;
-    // The narrow Jet where it carries every free parameter in one pass, else passes of Jet 8.
+    // The narrowest Jet that carries every free parameter in one pass, else passes of Jet 8.
     if (narrow_jet_ && n <= kNarrowJetWidth) {
       return JacobianPasses<Jet4>(z, values, residuals, jacobian, error);
+    }
+    if (narrow_jet_ && n <= kMidJetWidth) {
+      return JacobianPasses<Jet6>(z, values, residuals, jacobian, error);
     }
     return JacobianPasses<Jet>(z, values, residuals, jacobian, error);
   }

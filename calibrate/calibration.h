@@ -35,8 +35,9 @@
 //     parameter block; Ceres evaluates the blocks on num_threads threads.
 //
 // Derivatives: automatic differentiation through the templated model and RK4 (the simulation in
-// Jet of model/scalar.h: one run of Jet4 for at most kNarrowJetWidth free parameters, else
-// ⌈free/kJetWidth⌉ runs of Jet 8), the FFTs run per derivative channel; or
+// Jet of model/scalar.h: one run of Jet4 for at most kNarrowJetWidth free parameters, of Jet6
+// for at most kMidJetWidth, else ⌈free/kJetWidth⌉ runs of Jet 8), the FFTs run per derivative
+// channel; or
 // central differences (config `derivatives: central`). A simulation that fails (divergence, no
 // equilibrium) or yields a non-finite feature makes Evaluate return false: Ceres rejects the step.
 // Where only the transfer path (with the gain or the background) is free, the bearing is
@@ -140,8 +141,9 @@ struct SolveOptions {
   // benchmarks' before/after; the results agree to ~1e-11 relative).
   bool replay_bearing = true;
   // A fit of at most kNarrowJetWidth (4) free parameters takes its Jacobian in one pass of the
-  // narrow Jet (model/scalar.h Jet4) instead of Jet 8. false: always Jet 8 (for the benchmarks'
-  // before/after; the results are bit for bit the same on calibrate_131.yaml).
+  // narrow Jet (model/scalar.h Jet4), one of at most kMidJetWidth (6) in one pass of Jet6, instead
+  // of Jet 8. false: always Jet 8 (for the benchmarks' before/after; the results are bit for bit
+  // the same on calibrate_131.yaml).
   bool narrow_jet = true;
   // Fault injection, for tests: the simulated features are NaN at the physical values (of the
   // free parameters, in order) where it returns true, as a model that breaks down there would

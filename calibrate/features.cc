@@ -188,11 +188,14 @@ double TrackFundamental(const EnvelopeSpectrum<double>& ses, double nominal_hz, 
 template double Db<double>(const double&);
 template Jet Db<Jet>(const Jet&);
 template Jet4 Db<Jet4>(const Jet4&);
+template Jet6 Db<Jet6>(const Jet6&);
 template double LinePower<double>(const EnvelopeSpectrum<double>&, double, double);
 template Jet LinePower<Jet>(
     const EnvelopeSpectrum<Jet>&, double, double);
 template Jet4 LinePower<Jet4>(
     const EnvelopeSpectrum<Jet4>&, double, double);
+template Jet6 LinePower<Jet6>(
+    const EnvelopeSpectrum<Jet6>&, double, double);
 template bool SegmentPowers<double>(const std::vector<double>&, double, const EnvelopeOptions&,
                                     const std::vector<double>&, const FeatureOptions&, double,
                                     std::vector<double>*, std::vector<double>*, std::string*);
@@ -204,21 +207,30 @@ template bool SegmentPowers<Jet4>(
     const std::vector<Jet4>&, double, const EnvelopeOptions&,
     const std::vector<double>&, const FeatureOptions&, double,
     std::vector<Jet4>*, std::vector<double>*, std::string*);
+template bool SegmentPowers<Jet6>(
+    const std::vector<Jet6>&, double, const EnvelopeOptions&,
+    const std::vector<double>&, const FeatureOptions&, double,
+    std::vector<Jet6>*, std::vector<double>*, std::string*);
 template std::vector<double> SpectrumBandPowers<double>(const std::vector<double>&, double,
                                                         const std::vector<double>&);
 template std::vector<Jet> SpectrumBandPowers<Jet>(const std::vector<Jet>&, double,
                                                   const std::vector<double>&);
 template std::vector<Jet4> SpectrumBandPowers<Jet4>(const std::vector<Jet4>&, double,
                                                   const std::vector<double>&);
+template std::vector<Jet6> SpectrumBandPowers<Jet6>(const std::vector<Jet6>&, double,
+                                                  const std::vector<double>&);
 template std::vector<double> CenteredDb<double>(const std::vector<double>&);
 template std::vector<Jet> CenteredDb<Jet>(const std::vector<Jet>&);
 template std::vector<Jet4> CenteredDb<Jet4>(const std::vector<Jet4>&);
+template std::vector<Jet6> CenteredDb<Jet6>(const std::vector<Jet6>&);
 template std::vector<double> PowersToFeatures<double>(const std::vector<double>&,
                                                       const std::vector<double>&, int);
 template std::vector<Jet> PowersToFeatures<Jet>(
     const std::vector<Jet>&, const std::vector<double>&, int);
 template std::vector<Jet4> PowersToFeatures<Jet4>(
     const std::vector<Jet4>&, const std::vector<double>&, int);
+template std::vector<Jet6> PowersToFeatures<Jet6>(
+    const std::vector<Jet6>&, const std::vector<double>&, int);
 
 }  // namespace features
 
@@ -524,5 +536,8 @@ template bool SimulatedFeatures<Jet>(const std::vector<Jet>&, const MeasuredFeat
 template bool SimulatedFeatures<Jet4>(const std::vector<Jet4>&, const MeasuredFeatures&,
                                      const FeatureOptions&, double, std::vector<Jet4>*,
                                      std::string*, const Jet4&);
+template bool SimulatedFeatures<Jet6>(const std::vector<Jet6>&, const MeasuredFeatures&,
+                                     const FeatureOptions&, double, std::vector<Jet6>*,
+                                     std::string*, const Jet6&);
 
 }  // namespace bearingcal

@@ -168,11 +168,14 @@ double TrackFundamental(const EnvelopeSpectrum<double>& ses, double nominal_hz, 
 extern template double Db<double>(const double&);
 extern template Jet Db<Jet>(const Jet&);
 extern template Jet4 Db<Jet4>(const Jet4&);
+extern template Jet6 Db<Jet6>(const Jet6&);
 extern template double LinePower<double>(const EnvelopeSpectrum<double>&, double, double);
 extern template Jet LinePower<Jet>(
     const EnvelopeSpectrum<Jet>&, double, double);
 extern template Jet4 LinePower<Jet4>(
     const EnvelopeSpectrum<Jet4>&, double, double);
+extern template Jet6 LinePower<Jet6>(
+    const EnvelopeSpectrum<Jet6>&, double, double);
 extern template bool SegmentPowers<double>(const std::vector<double>&, double,
                                            const EnvelopeOptions&, const std::vector<double>&,
                                            const FeatureOptions&, double, std::vector<double>*,
@@ -185,21 +188,30 @@ extern template bool SegmentPowers<Jet4>(
     const std::vector<Jet4>&, double, const EnvelopeOptions&,
     const std::vector<double>&, const FeatureOptions&, double,
     std::vector<Jet4>*, std::vector<double>*, std::string*);
+extern template bool SegmentPowers<Jet6>(
+    const std::vector<Jet6>&, double, const EnvelopeOptions&,
+    const std::vector<double>&, const FeatureOptions&, double,
+    std::vector<Jet6>*, std::vector<double>*, std::string*);
 extern template std::vector<double> SpectrumBandPowers<double>(const std::vector<double>&, double,
                                                                const std::vector<double>&);
 extern template std::vector<Jet> SpectrumBandPowers<Jet>(const std::vector<Jet>&, double,
                                                          const std::vector<double>&);
 extern template std::vector<Jet4> SpectrumBandPowers<Jet4>(const std::vector<Jet4>&, double,
                                                          const std::vector<double>&);
+extern template std::vector<Jet6> SpectrumBandPowers<Jet6>(const std::vector<Jet6>&, double,
+                                                         const std::vector<double>&);
 extern template std::vector<double> CenteredDb<double>(const std::vector<double>&);
 extern template std::vector<Jet> CenteredDb<Jet>(const std::vector<Jet>&);
 extern template std::vector<Jet4> CenteredDb<Jet4>(const std::vector<Jet4>&);
+extern template std::vector<Jet6> CenteredDb<Jet6>(const std::vector<Jet6>&);
 extern template std::vector<double> PowersToFeatures<double>(const std::vector<double>&,
                                                              const std::vector<double>&, int);
 extern template std::vector<Jet> PowersToFeatures<Jet>(
     const std::vector<Jet>&, const std::vector<double>&, int);
 extern template std::vector<Jet4> PowersToFeatures<Jet4>(
     const std::vector<Jet4>&, const std::vector<double>&, int);
+extern template std::vector<Jet6> PowersToFeatures<Jet6>(
+    const std::vector<Jet6>&, const std::vector<double>&, int);
 
 }  // namespace features
 }  // namespace bearingcal

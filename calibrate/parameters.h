@@ -159,6 +159,10 @@ extern template void ApplyParameters<Jet4>(
     const std::vector<FreeParameter>&, const Jet4*,
     const ModelParameters<double>&, double, ModelParameters<Jet4>*,
     Jet4*);
+extern template void ApplyParameters<Jet6>(
+    const std::vector<FreeParameter>&, const Jet6*,
+    const ModelParameters<double>&, double, ModelParameters<Jet6>*,
+    Jet6*);
 
 }  // namespace bearingcal
 

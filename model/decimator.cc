@@ -89,5 +89,6 @@ bool FirDecimator<T>::Push(const T& x) {
 template class FirDecimator<double>;
 template class FirDecimator<Jet>;
 template class FirDecimator<Jet4>;
+template class FirDecimator<Jet6>;
 
 }  // namespace bearingcal

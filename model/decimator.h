@@ -52,6 +52,7 @@ class FirDecimator {
 extern template class FirDecimator<double>;
 extern template class FirDecimator<Jet>;
 extern template class FirDecimator<Jet4>;
+extern template class FirDecimator<Jet6>;
 
 }  // namespace bearingcal
 

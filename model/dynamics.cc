@@ -1036,14 +1036,18 @@ bool PrepareModel(const ModelSetup& setup, const ModelParameters<T>& params, dou
 template struct ModelParameters<double>;
 template struct ModelParameters<Jet>;
 template struct ModelParameters<Jet4>;
+template struct ModelParameters<Jet6>;
 template class BearingDynamics<double>;
 template class BearingDynamics<Jet>;
 template class BearingDynamics<Jet4>;
+template class BearingDynamics<Jet6>;
 template bool PrepareModel<double>(const ModelSetup&, const ModelParameters<double>&, double,
                                    PreparedModel<double>*, std::string*);
 template bool PrepareModel<Jet>(const ModelSetup&, const ModelParameters<Jet>&, double,
                                  PreparedModel<Jet>*, std::string*);
 template bool PrepareModel<Jet4>(const ModelSetup&, const ModelParameters<Jet4>&, double,
                                  PreparedModel<Jet4>*, std::string*);
+template bool PrepareModel<Jet6>(const ModelSetup&, const ModelParameters<Jet6>&, double,
+                                 PreparedModel<Jet6>*, std::string*);
 
 }  // namespace bearingcal

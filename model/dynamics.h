@@ -294,6 +294,7 @@ extern template struct ModelParameters<double>;
 extern template class BearingDynamics<double>;
 extern template class BearingDynamics<Jet>;
 extern template class BearingDynamics<Jet4>;
+extern template class BearingDynamics<Jet6>;
 extern template bool PrepareModel<double>(const ModelSetup&, const ModelParameters<double>&, double,
                                           PreparedModel<double>*, std::string*);
 extern template bool PrepareModel<Jet>(
@@ -302,6 +303,9 @@ extern template bool PrepareModel<Jet>(
 extern template bool PrepareModel<Jet4>(
     const ModelSetup&, const ModelParameters<Jet4>&, double,
     PreparedModel<Jet4>*, std::string*);
+extern template bool PrepareModel<Jet6>(
+    const ModelSetup&, const ModelParameters<Jet6>&, double,
+    PreparedModel<Jet6>*, std::string*);
 
 template <typename T>
 template <typename U>

@@ -5,8 +5,9 @@
 // `extern template` in their headers, so no other file compiles a Jet instantiation.
 //
 // kJetWidth is the number of free parameters one derivative pass carries; a fit with more free
-// parameters takes ceil(free / kJetWidth) passes, and one with at most kNarrowJetWidth takes one
-// pass of Jet4 (calibrate/calibration.cc, RecordEvaluator). Both are instantiated. The
+// parameters takes ceil(free / kJetWidth) passes, one with at most kNarrowJetWidth one pass of
+// Jet4 and one with at most kMidJetWidth one pass of Jet6 (calibrate/calibration.cc,
+// RecordEvaluator). All three are instantiated. The
 // model itself knows nothing of the solver: Jet is only a number type with derivative parts.
 //
 // ScalarValue: the value part of a double or a Jet, so that branches are taken on values only
@@ -25,6 +26,10 @@ using Jet = ceres::Jet<double, kJetWidth>;
 // whether 3, 4 or 6 parameters are free).
 inline constexpr int kNarrowJetWidth = 4;
 using Jet4 = ceres::Jet<double, kNarrowJetWidth>;
+// The middle Jet, for fits of 5 or 6 free parameters (the six-parameter fit of
+// calibrate_131_six.yaml): one pass of 6 channels instead of 8.
+inline constexpr int kMidJetWidth = 6;
+using Jet6 = ceres::Jet<double, kMidJetWidth>;
 
 inline double ScalarValue(double x) { return x; }
 

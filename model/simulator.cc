@@ -537,14 +537,20 @@ template bool ReplayPath<Jet>(const SimulationResult<double>&, const ModelSetup&
 template bool ReplayPath<Jet4>(const SimulationResult<double>&, const ModelSetup&,
                               const ModelParameters<Jet4>&, const SimulationOptions&,
                               SimulationResult<Jet4>*, std::string*);
+template bool ReplayPath<Jet6>(const SimulationResult<double>&, const ModelSetup&,
+                              const ModelParameters<Jet6>&, const SimulationOptions&,
+                              SimulationResult<Jet6>*, std::string*);
 template ModelParameters<double> ParameterValues<double>(const ModelParameters<double>&);
 template ModelParameters<double> ParameterValues<Jet>(const ModelParameters<Jet>&);
 template ModelParameters<double> ParameterValues<Jet4>(const ModelParameters<Jet4>&);
+template ModelParameters<double> ParameterValues<Jet6>(const ModelParameters<Jet6>&);
 template bool Simulate<double>(const ModelSetup&, const ModelParameters<double>&,
                                const SimulationOptions&, SimulationResult<double>*, std::string*);
 template bool Simulate<Jet>(const ModelSetup&, const ModelParameters<Jet>&,
                              const SimulationOptions&, SimulationResult<Jet>*, std::string*);
 template bool Simulate<Jet4>(const ModelSetup&, const ModelParameters<Jet4>&,
                              const SimulationOptions&, SimulationResult<Jet4>*, std::string*);
+template bool Simulate<Jet6>(const ModelSetup&, const ModelParameters<Jet6>&,
+                             const SimulationOptions&, SimulationResult<Jet6>*, std::string*);
 
 }  // namespace bearingcal

@@ -151,6 +151,11 @@ extern template bool Simulate<Jet4>(const ModelSetup&,
                                                      const SimulationOptions&,
                                                      SimulationResult<Jet4>*,
                                                      std::string*);
+extern template bool Simulate<Jet6>(const ModelSetup&,
+                                                     const ModelParameters<Jet6>&,
+                                                     const SimulationOptions&,
+                                                     SimulationResult<Jet6>*,
+                                                     std::string*);
 extern template bool ReplayPath<double>(const SimulationResult<double>&, const ModelSetup&,
                                         const ModelParameters<double>&, const SimulationOptions&,
                                         SimulationResult<double>*, std::string*);
@@ -160,6 +165,9 @@ extern template bool ReplayPath<Jet>(const SimulationResult<double>&, const Mode
 extern template bool ReplayPath<Jet4>(const SimulationResult<double>&, const ModelSetup&,
                                      const ModelParameters<Jet4>&, const SimulationOptions&,
                                      SimulationResult<Jet4>*, std::string*);
+extern template bool ReplayPath<Jet6>(const SimulationResult<double>&, const ModelSetup&,
+                                     const ModelParameters<Jet6>&, const SimulationOptions&,
+                                     SimulationResult<Jet6>*, std::string*);
 
 }  // namespace bearingcal
 

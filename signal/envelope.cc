@@ -131,7 +131,7 @@ struct EnvelopeWorkspace::Buffers {
   ComplexChannels envelope_spectra;            // channels × (K/2 + 1)
   PrewhitenWorkspace prewhiten;                // the pre-whitening's scratch
   // The pre-whitened record, one per sample type.
-  std::tuple<std::vector<double>, std::vector<Jet>, std::vector<Jet4>> whitened;
+  std::tuple<std::vector<double>, std::vector<Jet>, std::vector<Jet4>, std::vector<Jet6>> whitened;
 };
 
 EnvelopeWorkspace::EnvelopeWorkspace() : buffers_(new Buffers) {}
@@ -341,6 +341,9 @@ template bool ComputeEnvelopeSpectrum<Jet>(const std::vector<Jet>&, double,
 template bool ComputeEnvelopeSpectrum<Jet4>(const std::vector<Jet4>&, double,
                                             const EnvelopeOptions&, EnvelopeSpectrum<Jet4>*,
                                             std::string*, EnvelopeWorkspace*);
+template bool ComputeEnvelopeSpectrum<Jet6>(const std::vector<Jet6>&, double,
+                                            const EnvelopeOptions&, EnvelopeSpectrum<Jet6>*,
+                                            std::string*, EnvelopeWorkspace*);
 template bool BandAnalyticSignal<double>(const std::vector<double>&, double, double, double,
                                          std::vector<std::complex<double>>*, double*,
                                          std::string*, EnvelopeWorkspace*);
@@ -349,6 +352,9 @@ template bool BandAnalyticSignal<Jet>(const std::vector<Jet>&, double, double, d
                                        EnvelopeWorkspace*);
 template bool BandAnalyticSignal<Jet4>(const std::vector<Jet4>&, double, double, double,
                                        std::vector<std::complex<Jet4>>*, double*, std::string*,
+                                       EnvelopeWorkspace*);
+template bool BandAnalyticSignal<Jet6>(const std::vector<Jet6>&, double, double, double,
+                                       std::vector<std::complex<Jet6>>*, double*, std::string*,
                                        EnvelopeWorkspace*);
 template bool BandAnalyticSignal<double>(const std::vector<double>&, double,
                                          const EnvelopeOptions&,
@@ -359,6 +365,9 @@ template bool BandAnalyticSignal<Jet>(const std::vector<Jet>&, double, const Env
                                        EnvelopeWorkspace*);
 template bool BandAnalyticSignal<Jet4>(const std::vector<Jet4>&, double, const EnvelopeOptions&,
                                        std::vector<std::complex<Jet4>>*, double*, std::string*,
+                                       EnvelopeWorkspace*);
+template bool BandAnalyticSignal<Jet6>(const std::vector<Jet6>&, double, const EnvelopeOptions&,
+                                       std::vector<std::complex<Jet6>>*, double*, std::string*,
                                        EnvelopeWorkspace*);
 
 }  // namespace bearingcal

@@ -181,6 +181,9 @@ extern template bool ComputeEnvelopeSpectrum<Jet>(
 extern template bool ComputeEnvelopeSpectrum<Jet4>(
     const std::vector<Jet4>&, double, const EnvelopeOptions&,
     EnvelopeSpectrum<Jet4>*, std::string*, EnvelopeWorkspace*);
+extern template bool ComputeEnvelopeSpectrum<Jet6>(
+    const std::vector<Jet6>&, double, const EnvelopeOptions&,
+    EnvelopeSpectrum<Jet6>*, std::string*, EnvelopeWorkspace*);
 extern template bool BandAnalyticSignal<double>(const std::vector<double>&, double, double, double,
                                                 std::vector<std::complex<double>>*, double*,
                                                 std::string*, EnvelopeWorkspace*);
@@ -190,6 +193,9 @@ extern template bool BandAnalyticSignal<Jet>(
 extern template bool BandAnalyticSignal<Jet4>(
     const std::vector<Jet4>&, double, double, double,
     std::vector<std::complex<Jet4>>*, double*, std::string*, EnvelopeWorkspace*);
+extern template bool BandAnalyticSignal<Jet6>(
+    const std::vector<Jet6>&, double, double, double,
+    std::vector<std::complex<Jet6>>*, double*, std::string*, EnvelopeWorkspace*);
 extern template bool BandAnalyticSignal<double>(const std::vector<double>&, double,
                                                 const EnvelopeOptions&,
                                                 std::vector<std::complex<double>>*, double*,
@@ -200,6 +206,9 @@ extern template bool BandAnalyticSignal<Jet>(
 extern template bool BandAnalyticSignal<Jet4>(
     const std::vector<Jet4>&, double, const EnvelopeOptions&,
     std::vector<std::complex<Jet4>>*, double*, std::string*, EnvelopeWorkspace*);
+extern template bool BandAnalyticSignal<Jet6>(
+    const std::vector<Jet6>&, double, const EnvelopeOptions&,
+    std::vector<std::complex<Jet6>>*, double*, std::string*, EnvelopeWorkspace*);
 
 }  // namespace bearingcal
 

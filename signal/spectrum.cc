@@ -290,12 +290,16 @@ template std::vector<Jet> CepstrumPrewhiten<Jet>(
     const std::vector<Jet>& x);
 template std::vector<Jet4> CepstrumPrewhiten<Jet4>(
     const std::vector<Jet4>& x);
+template std::vector<Jet6> CepstrumPrewhiten<Jet6>(
+    const std::vector<Jet6>& x);
 
 template void CepstrumPrewhiten<double>(const std::vector<double>&, std::vector<double>*,
                                         PrewhitenWorkspace*);
 template void CepstrumPrewhiten<Jet>(const std::vector<Jet>&, std::vector<Jet>*,
                                      PrewhitenWorkspace*);
 template void CepstrumPrewhiten<Jet4>(const std::vector<Jet4>&, std::vector<Jet4>*,
+                                      PrewhitenWorkspace*);
+template void CepstrumPrewhiten<Jet6>(const std::vector<Jet6>&, std::vector<Jet6>*,
                                       PrewhitenWorkspace*);
 
 }  // namespace bearingcal

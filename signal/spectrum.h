@@ -129,11 +129,15 @@ extern template std::vector<Jet> CepstrumPrewhiten<Jet>(
     const std::vector<Jet>& x);
 extern template std::vector<Jet4> CepstrumPrewhiten<Jet4>(
     const std::vector<Jet4>& x);
+extern template std::vector<Jet6> CepstrumPrewhiten<Jet6>(
+    const std::vector<Jet6>& x);
 extern template void CepstrumPrewhiten<double>(const std::vector<double>&, std::vector<double>*,
                                                PrewhitenWorkspace*);
 extern template void CepstrumPrewhiten<Jet>(const std::vector<Jet>&, std::vector<Jet>*,
                                             PrewhitenWorkspace*);
 extern template void CepstrumPrewhiten<Jet4>(const std::vector<Jet4>&, std::vector<Jet4>*,
+                                             PrewhitenWorkspace*);
+extern template void CepstrumPrewhiten<Jet6>(const std::vector<Jet6>&, std::vector<Jet6>*,
                                              PrewhitenWorkspace*);
 
 }  // namespace bearingcal

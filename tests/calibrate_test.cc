@@ -239,33 +239,52 @@ TEST_F(TwinFixture, AutodiffJacobianMatchesCentralDifferences) {
 // the wrong channel or parameter, a narrow path that fills only part of the Jacobian, and a
 // width chosen as narrow for five parameters (its columns 3-5 would stay unset).
 TEST_F(TwinFixture, TheNarrowJetGivesTheWideJetsDerivatives) {
+  // 2 free parameters take one pass of Jet4, 5 one of Jet6, 7 one of Jet 8: the columns the
+  // three share and the residuals agree.
   const double c = run_.params.shaft_damping_n_s_per_m, load = run_.params.radial_load_n;
-  std::vector<FreeParameter> wide = truth_;
-  wide.push_back(Free("sensor_gain", 1.0, 0.1, 10));
-  wide.push_back(Free("shaft_damping", c, 0.1 * c, 10 * c));
-  wide.push_back(Free("radial_load", load, 0.1 * load, 10 * load));
+  const double k = run_.params.shaft_stiffness_n_per_m, cp = run_.params.pedestal_damping_n_s_per_m;
+  std::vector<FreeParameter> mid = truth_;
+  mid.push_back(Free("sensor_gain", 1.0, 0.1, 10));
+  mid.push_back(Free("shaft_damping", c, 0.1 * c, 10 * c));
+  mid.push_back(Free("radial_load", load, 0.1 * load, 10 * load));
+  std::vector<FreeParameter> wide = mid;
+  wide.push_back(Free("shaft_stiffness", k, 0.1 * k, 10 * k));
+  wide.push_back(Free("pedestal_damping", cp, 0.1 * cp, 10 * cp));
   const std::vector<double> at2 = {3300.0, 0.06}, at5 = {3300.0, 0.06, 1.0, c, load};
-  std::vector<double> r2, j2, r5, j5;
+  const std::vector<double> at7 = {3300.0, 0.06, 1.0, c, load, k, cp};
+  std::vector<double> r2, j2, r5, j5, r7, j7;
   std::string error;
   ASSERT_TRUE(EvaluateRecord(record_, truth_, features_, at2, &r2, &j2, &error)) << error;
-  ASSERT_TRUE(EvaluateRecord(record_, wide, features_, at5, &r5, &j5, &error)) << error;
+  ASSERT_TRUE(EvaluateRecord(record_, mid, features_, at5, &r5, &j5, &error)) << error;
+  ASSERT_TRUE(EvaluateRecord(record_, wide, features_, at7, &r7, &j7, &error)) << error;
   ASSERT_EQ(r2.size(), r5.size());
+  ASSERT_EQ(r2.size(), r7.size());
   const size_t m = r2.size();
   ASSERT_EQ(j2.size(), m * 2);
   ASSERT_EQ(j5.size(), m * 5);
+  ASSERT_EQ(j7.size(), m * 7);
   double scale = 0;
-  for (double v : j2) scale = std::max(scale, std::abs(v));
+  for (double v : j7) scale = std::max(scale, std::abs(v));
   ASSERT_GT(scale, 0.0);
-  for (size_t k = 0; k < m; ++k) {
-    EXPECT_NEAR(r2[k], r5[k], 1e-9 * (1 + std::abs(r5[k]))) << "residual " << k;
+  for (size_t r = 0; r < m; ++r) {
+    EXPECT_NEAR(r2[r], r7[r], 1e-9 * (1 + std::abs(r7[r]))) << "residual " << r;
+    EXPECT_NEAR(r5[r], r7[r], 1e-9 * (1 + std::abs(r7[r]))) << "residual " << r;
     for (size_t i = 0; i < 2; ++i) {
-      EXPECT_NEAR(j2[k * 2 + i], j5[k * 5 + i], 1e-9 * scale) << "residual " << k << " column " << i;
+      EXPECT_NEAR(j2[r * 2 + i], j7[r * 7 + i], 1e-9 * scale) << "residual " << r << " column " << i;
+    }
+    for (size_t i = 0; i < 5; ++i) {
+      EXPECT_NEAR(j5[r * 5 + i], j7[r * 7 + i], 1e-9 * scale) << "residual " << r << " column " << i;
     }
   }
-  // The wide fit's own columns are filled: the gain moves every line level.
-  double gain_column = 0;
-  for (size_t k = 0; k < m; ++k) gain_column = std::max(gain_column, std::abs(j5[k * 5 + 2]));
+  // The wider fits' own columns are filled: the gain moves every line level, and the shaft
+  // stiffness moves some.
+  double gain_column = 0, stiffness_column = 0;
+  for (size_t r = 0; r < m; ++r) {
+    gain_column = std::max(gain_column, std::abs(j5[r * 5 + 2]));
+    stiffness_column = std::max(stiffness_column, std::abs(j7[r * 7 + 5]));
+  }
   EXPECT_GT(gain_column, 0.0);
+  EXPECT_GT(stiffness_column, 0.0);
 }
 
 TEST_F(TwinFixture, GradientCheckerAcceptsTheFullResidual) {
