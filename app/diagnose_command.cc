@@ -53,22 +53,7 @@ int LoadAndDiagnose(const char* command, const DiagnoseArgs& args, DiagnoseResul
   options.band = args.band;
   options.prewhiten = args.prewhiten;
   // A long record is read and analysed block by block (bounded memory).
-  ro.max_samples = options.block_samples;
-  Recording rec;
-  if (!ReadRecording(args.record, ro, &rec, &error)) return Fail(err, kExitBadInput, error);
-  const int blocks = rec.total_samples > rec.samples.size()
-                         ? static_cast<int>(rec.total_samples / rec.samples.size())
-                         : 1;
-  const BlockReader next = [&](int k, std::vector<double>* samples, std::string* why) {
-    ReadOptions part = ro;
-    part.first_sample = static_cast<size_t>(k) * options.block_samples;
-    part.hash = false;  // block 0 has it
-    Recording block;
-    if (!ReadRecording(args.record, part, &block, why)) return false;
-    *samples = std::move(block.samples);
-    return true;
-  };
-  if (!DiagnoseRecordingInBlocks(rec, blocks, next, bearing, options, result, &error)) {
+  if (!LoadAndDiagnoseRecording(args.record, ro, bearing, options, result, &error)) {
     return Fail(err, kExitBadInput, error);
   }
   return kExitOk;

@@ -149,21 +149,28 @@ void BM_JacobianRatio(benchmark::State& state) {
 }
 BENCHMARK(BM_JacobianRatio)->ArgName("free")->Arg(3)->Arg(4)->Arg(6)->Unit(benchmark::kMillisecond);
 
+// The six-parameter fit (calibrate_131_six.yaml's Calibrate: multi-start, LM, covariance), its
+// Jacobians in one pass of Jet6 (narrow:1, as shipped) or of Jet 8 (narrow:0, the before).
+//   ./build/bench/bench_calibrate --benchmark_filter=WholeFit --benchmark_repetitions=5
 void BM_WholeFit(benchmark::State& state) {
   const Setup& s = GetSetup();
   if (!s.ok) return state.SkipWithError("setup failed (CWRU records in BEARINGCAL_DATA_DIR?)");
+  SolveOptions solve = s.config.solve;
+  solve.narrow_jet = state.range(0) != 0;
   CalibrationResult result;
   std::string error;
   for (auto _ : state) {
-    if (!Calibrate(s.records, s.free, s.config.features, s.config.solve, &result, &error)) {
+    if (!Calibrate(s.records, s.free, s.config.features, solve, &result, &error)) {
       return state.SkipWithError(error.c_str());
     }
   }
+  state.counters["free"] = static_cast<double>(s.free.size());
   state.counters["iterations"] = result.iterations;
   state.counters["jacobians"] = result.jacobian_evaluations;
+  state.counters["cost"] = result.cost_final;
   state.counters["gap_db"] = result.records.empty() ? 0.0 : result.records[0].gap_rms_calibrated_db;
 }
-BENCHMARK(BM_WholeFit)->Iterations(1)->Unit(benchmark::kSecond);
+BENCHMARK(BM_WholeFit)->ArgName("narrow")->Arg(1)->Arg(0)->Iterations(1)->Unit(benchmark::kSecond);
 
 // The shipped calibration config `name` (configs/calibrations/), loaded and changed by `edit`,
 // run as `bearingcal calibrate` runs it (without reading and writing reports) once per
@@ -254,6 +261,24 @@ void BM_NarrowJetJob(benchmark::State& state) {
   state.counters["cost"] = job.result.cost_final;
 }
 BENCHMARK(BM_NarrowJetJob)->ArgName("narrow")->Arg(1)->Arg(0)->Iterations(1)->Unit(benchmark::kSecond);
+
+// The joint 130-133 fit of the resonator (calibrate_130_133.yaml, as `bearingcal calibrate` runs
+// it), narrow:1 as shipped (the Jet that carries its free parameters in one pass), narrow:0 Jet 8.
+//   ./build/bench/bench_calibrate --benchmark_filter=JointJob --benchmark_repetitions=5
+void BM_JointJob(benchmark::State& state) {
+  const bool narrow = state.range(0) != 0;
+  CalibrationJob job;
+  if (!RunShippedJob(state, "calibrate_130_133.yaml",
+                     [&](CalibrationConfig& c) { c.solve.narrow_jet = narrow; }, &job)) {
+    return;
+  }
+  state.counters["records"] = static_cast<double>(job.records.size());
+  state.counters["free"] = static_cast<double>(job.free.size());
+  state.counters["model_jacobians"] = static_cast<double>(job.timing.model_jacobians);
+  for (const auto& [name, s] : job.timing.stage_wall_s) state.counters[name + "_s"] = s;
+  state.counters["cost"] = job.result.cost_final;
+}
+BENCHMARK(BM_JointJob)->ArgName("narrow")->Arg(1)->Arg(0)->Iterations(1)->Unit(benchmark::kSecond);
 
 // `bearingcal batch` of 8 single-record calibrations (calibrate_131.yaml on 130-133, each twice),
 // the process a user runs, into a fresh folder each time: jobs:1, jobs:2 with each item's share of

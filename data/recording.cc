@@ -412,12 +412,14 @@ bool IsTimeName(const std::string& name) {
   return lower == "time_s" || lower == "t";
 }
 
+// `opened`: a CsvBlockReader already opened on `path` (RecordingReader), or null to open one.
 bool ReadCsvRecording(const std::string& path, const ReadOptions& options, Recording* out,
-                      std::string* error) {
+                      std::string* error, const CsvBlockReader* opened = nullptr) {
   const std::string context = "cannot read " + Quoted(path) + ": ";
   // One checking pass that keeps no values, then only the part asked for (CsvBlockReader).
-  CsvBlockReader table;
-  if (!table.Open(path, error)) return false;
+  CsvBlockReader local;
+  if (opened == nullptr && !local.Open(path, error)) return false;
+  const CsvBlockReader& table = opened != nullptr ? *opened : local;
   Sidecar sidecar;
   if (!ReadSidecar(path, /*is_csv=*/true, &sidecar, error)) return false;
   const std::vector<std::string>& header = table.header();
@@ -767,15 +769,70 @@ const CwruCatalogEntry* FindCwruRecord(const std::vector<CwruCatalogEntry>& cata
   return nullptr;
 }
 
-bool ReadRecording(const std::string& path, const ReadOptions& options, Recording* out,
-                   std::string* error) {
-  if (out == nullptr) return Fail(error, "cannot read " + Quoted(path) + ": no output given");
+namespace {
+
+// The options, and the path before a reader opens it: a directory, a FIFO (opening one blocks),
+// a device (/dev/zero never ends), an over-long or control-character name, a file that cannot be
+// read.
+bool CheckPathAndOptions(const std::string& path, const ReadOptions& options, std::string* error) {
   if (!CheckOptions(path, options, error)) return false;
-  // Before a reader opens it: a directory, a FIFO (opening one blocks), a device (/dev/zero never
-  // ends), an over-long or control-character name, a file that cannot be read.
   if (const std::string problem = InputFileProblem(path); !problem.empty()) {
     return Fail(error, "cannot read " + QuotePath(path) + ": " + problem);
   }
+  return true;
+}
+
+}  // namespace
+
+struct RecordingReader::State {
+  std::string path;
+  ReadOptions options;
+  bool csv = false;
+  CsvBlockReader table;  // a CSV's, checked once
+};
+
+RecordingReader::RecordingReader() = default;
+RecordingReader::~RecordingReader() = default;
+
+bool RecordingReader::Open(const std::string& path, const ReadOptions& options, Recording* first,
+                           std::string* error) {
+  state_.reset();
+  auto state = std::make_unique<State>();
+  state->path = path;
+  state->options = options;
+  state->options.hash = false;  // the first part has it
+  state->csv = FileExtension(path) == "csv";
+  if (!state->csv) {
+    if (!ReadRecording(path, options, first, error)) return false;
+  } else {
+    if (first == nullptr) return Fail(error, "cannot read " + Quoted(path) + ": no output given");
+    // ReadRecording's checks, then the one checking pass, kept for the other parts.
+    if (!CheckPathAndOptions(path, options, error) || !state->table.Open(path, error) ||
+        !ReadCsvRecording(path, options, first, error, &state->table)) {
+      return false;
+    }
+  }
+  state_ = std::move(state);
+  return true;
+}
+
+bool RecordingReader::ReadPart(size_t first_sample, std::vector<double>* samples,
+                               std::string* error) const {
+  if (!state_) return Fail(error, "internal: RecordingReader::ReadPart before a successful Open");
+  ReadOptions part = state_->options;
+  part.first_sample = first_sample;
+  Recording rec;
+  const bool ok = state_->csv ? ReadCsvRecording(state_->path, part, &rec, error, &state_->table)
+                              : ReadRecording(state_->path, part, &rec, error);
+  if (!ok) return false;
+  *samples = std::move(rec.samples);
+  return true;
+}
+
+bool ReadRecording(const std::string& path, const ReadOptions& options, Recording* out,
+                   std::string* error) {
+  if (out == nullptr) return Fail(error, "cannot read " + Quoted(path) + ": no output given");
+  if (!CheckPathAndOptions(path, options, error)) return false;
   const std::string ext = FileExtension(path);
   if (ext == "mat") return ReadMatRecording(path, options, out, error);
   if (ext == "csv") return ReadCsvRecording(path, options, out, error);

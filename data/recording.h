@@ -69,6 +69,7 @@
 #ifndef BEARINGCAL_DATA_RECORDING_H_
 #define BEARINGCAL_DATA_RECORDING_H_
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -175,6 +176,33 @@ struct ReadOptions {
 // insensitive). See the top of this file for every rule and error.
 bool ReadRecording(const std::string& path, const ReadOptions& options, Recording* out,
                    std::string* error);
+
+// A record read part by part, as ReadRecording reads each part, with one opening: a CSV is
+// checked whole once (ReadRecording checks it at every call: a 1 GB CSV read in 7 parts was
+// checked 7 times). Example:
+//   RecordingReader reader;  Recording first;
+//   ReadOptions ro;  ro.max_samples = 1 << 21;
+//   if (!reader.Open(path, ro, &first, &error)) ...       // part 0, with every check and the hash
+//   std::vector<double> x;
+//   if (!reader.ReadPart(1 << 21, &x, &error)) ...        // samples 2^21 … (at most 2^21 of them)
+class RecordingReader {
+ public:
+  RecordingReader();
+  ~RecordingReader();
+  RecordingReader(const RecordingReader&) = delete;
+  RecordingReader& operator=(const RecordingReader&) = delete;
+
+  // ReadRecording(path, options, first, error), keeping what the later parts need.
+  bool Open(const std::string& path, const ReadOptions& options, Recording* first,
+            std::string* error);
+  // The samples from first_sample on (at most the options' max_samples / max_duration_s) of the
+  // record opened; errors as ReadRecording's (a first_sample beyond the end is one).
+  bool ReadPart(size_t first_sample, std::vector<double>* samples, std::string* error) const;
+
+ private:
+  struct State;
+  std::unique_ptr<State> state_;
+};
 
 }  // namespace bearingcal
 

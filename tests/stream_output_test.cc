@@ -315,6 +315,28 @@ TEST_F(CsvBlocksTest, BlockReadingGivesTheWholeReadingsDiagnosis) {
   EXPECT_EQ(got.band.lo_hz, expected.band.lo_hz);
   EXPECT_EQ(got.blocks, 3);
 
+  // The library's own reading (RecordingReader, the CSV checked once) gives the same.
+  DiagnoseResult loaded;
+  ASSERT_TRUE(LoadAndDiagnoseRecording(path, ReadOptions(), Skf6205(), options, &loaded, &error))
+      << error;
+  EXPECT_EQ(loaded.ses.amplitude, expected.ses.amplitude);
+  EXPECT_EQ(loaded.blocks, 3);
+  EXPECT_EQ(loaded.sha256, whole.sha256);
+  RecordingReader parts;
+  Recording part0;
+  ASSERT_TRUE(parts.Open(path, ro, &part0, &error)) << error;
+  EXPECT_EQ(part0.samples, first.samples);
+  EXPECT_EQ(part0.fs_hz, first.fs_hz);
+  for (size_t start : {size_t{40000}, size_t{80000}, size_t{121990}}) {
+    std::vector<double> x;
+    ASSERT_TRUE(parts.ReadPart(start, &x, &error)) << error;
+    const size_t n = std::min<size_t>(options.block_samples, all.size() - start);
+    EXPECT_EQ(x, std::vector<double>(all.begin() + start, all.begin() + start + n)) << start;
+  }
+  std::vector<double> beyond;
+  EXPECT_FALSE(parts.ReadPart(all.size(), &beyond, &error));
+  EXPECT_NE(error.find("is beyond its end"), std::string::npos) << error;
+
   // Any part is the same samples as the whole column cut.
   CsvBlockReader reader;
   ASSERT_TRUE(reader.Open(path, &error)) << error;

@@ -165,4 +165,24 @@ bool DiagnoseRecordingInBlocks(const Recording& rec, int blocks, const BlockRead
   return true;
 }
 
+bool LoadAndDiagnoseRecording(const std::string& path, const ReadOptions& read_options,
+                              const BearingGeometry& bearing, const DiagnoseOptions& options,
+                              DiagnoseResult* result, std::string* error) {
+  if (!options.IsValid(error)) return false;
+  ReadOptions ro = read_options;
+  ro.first_sample = 0;
+  ro.max_samples = options.block_samples;
+  ro.max_duration_s = 0;
+  RecordingReader reader;
+  Recording rec;
+  if (!reader.Open(path, ro, &rec, error)) return false;
+  const int blocks = rec.total_samples > rec.samples.size()
+                         ? static_cast<int>(rec.total_samples / rec.samples.size())
+                         : 1;
+  const BlockReader next = [&](int k, std::vector<double>* samples, std::string* why) {
+    return reader.ReadPart(static_cast<size_t>(k) * options.block_samples, samples, why);
+  };
+  return DiagnoseRecordingInBlocks(rec, blocks, next, bearing, options, result, error);
+}
+
 }  // namespace bearingcal

@@ -36,11 +36,12 @@ struct DiagnoseOptions {
   // Highest fault-family order analysed and shown; the SES is kept up to a little beyond it.
   int harmonics = 5;
   AnalysisOptions analysis;
-  // Records longer than this many samples are analysed in blocks of it (LoadAndDiagnose reads
-  // them block by block, so memory stays bounded): the band is chosen on the first block and the
-  // SES is the mean of the blocks' SES (resolution fs/block_samples; a last partial block is left
-  // out). 2^22 samples: 87 s at 48 kHz, 350 s at 12 kHz; every shared CWRU record is one block.
-  size_t block_samples = size_t{1} << 22;
+  // Records longer than this many samples are analysed in blocks of it (LoadAndDiagnoseRecording
+  // reads them block by block, so memory stays bounded: 10 minutes at 48 kHz in under 300 MB,
+  // scripts/measure_memory.sh): the band is chosen on the first block and the SES is the mean of
+  // the blocks' SES (resolution fs/block_samples; a last partial block is left out). 2^21
+  // samples: 43.7 s at 48 kHz, 175 s at 12 kHz; every shared CWRU record is one block.
+  size_t block_samples = size_t{1} << 21;
   bool IsValid(std::string* error) const;
 };
 
@@ -72,6 +73,13 @@ bool DiagnoseRecording(const Recording& recording, const BearingGeometry& bearin
 bool DiagnoseRecordingInBlocks(const Recording& recording, int blocks, const BlockReader& next_block,
                                const BearingGeometry& bearing, const DiagnoseOptions& options,
                                DiagnoseResult* result, std::string* error);
+
+// Reads the record at `path` (read_options as ReadRecording's, its part limits replaced by
+// options.block_samples) and diagnoses it: a record longer than one block in blocks, each read
+// when its turn comes (RecordingReader: a CSV is checked once). Errors name the file.
+bool LoadAndDiagnoseRecording(const std::string& path, const ReadOptions& read_options,
+                              const BearingGeometry& bearing, const DiagnoseOptions& options,
+                              DiagnoseResult* result, std::string* error);
 
 }  // namespace bearingcal
 
