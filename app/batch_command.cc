@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
-#include <thread>
 
 #include "app/calibrate_command.h"
 #include "app/commands.h"
@@ -104,8 +103,8 @@ int RunBatch(const BatchArgs& args, std::ostream& out, std::ostream& err) {
   }
   if (args.threads < 0 || args.threads > 256) {
     return Fail(err, kExitBadInput, "batch: --threads=" + std::to_string(args.threads) +
-                                        " must lie in [1, 256] (or 0: the cores shared among "
-                                        "the jobs)");
+                                        " must lie in [1, 256] (or 0: each config's "
+                                        "calibration.threads)");
   }
   if (!LoadBatchManifest(args.manifest, &options.manifest, &error)) {
     return Fail(err, kExitBadInput, error);
@@ -115,10 +114,10 @@ int RunBatch(const BatchArgs& args, std::ostream& out, std::ostream& err) {
                                         "' is not an executable");
   }
   options.command = [&](const BatchItem& item) { return ItemCommand(item, args.executable); };
-  // N jobs of a fit that would take both cores each would contend for them: each gets its share.
-  const int cores = std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-  const int item_threads =
-      args.threads > 0 ? args.threads : (args.jobs > 1 ? std::max(1, cores / args.jobs) : 0);
+  // Each item's threads: the config's calibration.threads unless --threads says otherwise. On the
+  // 2-core machine, 8 calibrations at --jobs=2 ran in 31.6 s on 2 threads each and in 33.7 s on 1
+  // (BM_Batch8): a fit's second thread fills what the other job leaves, so no share is imposed.
+  const int item_threads = args.threads;
   if (item_threads > 0) {
     options.launch_arguments = [item_threads](const BatchItem& item) {
       std::vector<std::string> a;

@@ -47,8 +47,7 @@ std::vector<std::string> ItemCommand(const BatchItem& item, const std::string& e
 struct BatchArgs {
   std::string manifest, out_dir;
   int jobs = 1;           // items at a time, [1, 256]
-  // Threads of each calibrate or twin item, [0, 256]; 0: the machine's cores shared among the
-  // jobs (at least 1), and with one job the config's own calibration.threads.
+  // Threads of each calibrate or twin item, [0, 256]; 0: each config's calibration.threads.
   int threads = 0;
   std::string shard;      // "I/N" or ""
   bool quiet = false;     // no progress on stderr

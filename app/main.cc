@@ -47,7 +47,7 @@ DEFINE_string(manifest, "", "batch manifest YAML: the items to run (docs/configs
 DEFINE_int32(jobs, 1, "items run at a time");
 DEFINE_int32(threads, 0,
              "calibrate, twin: threads of the fit (0: the config's calibration.threads); batch: "
-             "threads of each calibrate or twin item (0: the cores shared among the jobs)");
+             "threads of each calibrate or twin item (0: each config's calibration.threads)");
 DEFINE_string(shard, "", "run only shard I of N of the manifest, written I/N (e.g. 2/8)");
 DEFINE_string(rpms, "", "vibration studies: shaft speeds, comma-separated rpm (default: the study's)");
 DEFINE_string(loads_n, "", "vibration studies: bearing loads, comma-separated N (default: the study's)");

@@ -23,9 +23,11 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <string>
 #include <vector>
 
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include "workflows/calibration_config.h"
@@ -281,9 +283,9 @@ void BM_JointJob(benchmark::State& state) {
 BENCHMARK(BM_JointJob)->ArgName("narrow")->Arg(1)->Arg(0)->Iterations(1)->Unit(benchmark::kSecond);
 
 // `bearingcal batch` of 8 single-record calibrations (calibrate_131.yaml on 130-133, each twice),
-// the process a user runs, into a fresh folder each time: jobs:1, jobs:2 with each item's share of
-// the cores (--threads=0: the cores over the jobs, as shipped), and jobs:2 with each item on 2
-// threads (--threads=2: the before, items contending for the cores).
+// the process a user runs, into a fresh folder each time: jobs:1 and jobs:2 with each item on its
+// config's 2 threads (threads:0, as shipped), and jobs:2 with each item on 1 thread (threads:1,
+// the cores shared out among the jobs).
 //   ./build/bench/bench_calibrate --benchmark_filter=Batch8 --benchmark_repetitions=5
 void BM_Batch8(benchmark::State& state) {
   const int jobs = static_cast<int>(state.range(0));
@@ -323,20 +325,35 @@ void BM_Batch8(benchmark::State& state) {
       return;
     }
     state.ResumeTiming();
+    // Exit 6: some items did not end ok; calibrate_131.yaml's 10 iterations end not converged
+    // (exit 5), which is a result. Any item that failed outright is an error.
     const int rc = std::system(run.c_str());
-    if (rc != 0) {
+    const int code = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+    if (code != 0 && code != 6) {
       state.SkipWithError(("the batch failed; see " + dir + "/batch.log").c_str());
       return;
     }
+    std::ifstream summary(dir + "/out/summary.csv");
+    std::string line;
+    int failed = 0, rows = 0;
+    while (std::getline(summary, line)) {
+      if (line.rfind("c13", 0) != 0) continue;
+      ++rows;
+      failed += line.find(",failed,") != std::string::npos;
+    }
+    if (rows != 8 || failed > 0) {
+      state.SkipWithError(("items failed; see " + dir + "/out/summary.csv").c_str());
+      return;
+    }
   }
-  state.counters["items"] = 8;
+  state.counters["items"] = 8;  // calibrate_131.yaml ends not converged (its 10 iterations)
   std::system(("rm -rf '" + dir + "'").c_str());
 }
 BENCHMARK(BM_Batch8)
     ->ArgNames({"jobs", "threads"})
     ->Args({1, 0})
     ->Args({2, 0})
-    ->Args({2, 2})
+    ->Args({2, 1})
     ->Iterations(1)
     ->UseRealTime()
     ->Unit(benchmark::kSecond);
