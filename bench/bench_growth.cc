@@ -12,8 +12,8 @@
 //   diagnose` calls after reading: band selection (Protrugram), the SES, the fault families and
 //   the verdict, with DiagnoseOptions' defaults. The record is CWRU 130.mat's drive-end channel
 //   tiled (repeated) to the length, held in memory; its blocks are handed over as the command's
-//   BlockReader hands over what it reads. The defaults block a record at 2^22 samples (349.5 s
-//   at 12 kHz) and leave out a last partial block, so 600 s analyses one block of 349.5 s:
+//   BlockReader hands over what it reads. The defaults block a record at 2^21 samples (174.8 s
+//   at 12 kHz) and leave out a last partial block, so 600 s analyses 3 blocks, 524.3 s:
 //   counters blocks and analysed_s.
 // BM_GrowthSimulate/seconds: Simulate (model/simulator.h) in double of
 //   configs/runs/cwru_131_outer_007.yaml (LoadRunConfig) with simulation.duration_s set to the
