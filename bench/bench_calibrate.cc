@@ -116,9 +116,9 @@ BENCHMARK(BM_Jacobian)->Unit(benchmark::kMillisecond);
 
 // The Jacobian's cost over the residual's with the first k of calibrate_131_six.yaml's free
 // parameters (k = 3, 4, 6): one residual and one Jacobian evaluation per iteration, each timed;
-// the counter `ratio` is their quotient. With Jet 8 (kJetWidth) every k pays for 8
-// derivative channels, and a fit of at most 4 one pass of Jet4; the speed issue's goal is ≤ 3 for 4
-// free parameters and ≤ 4 for 6.
+// the counter `ratio` is their quotient. A fit of at most 4 takes one pass of Jet4, of 5 or 6 one
+// of Jet6 (the counter `jet_width`); the speed issue's goal is ≤ 3 for 4 free parameters and ≤ 4
+// for 6.
 //   ./build/bench/bench_calibrate --benchmark_filter=JacobianRatio --benchmark_repetitions=5
 void BM_JacobianRatio(benchmark::State& state) {
   const Setup& s = GetSetup();
@@ -144,7 +144,9 @@ void BM_JacobianRatio(benchmark::State& state) {
     jacobian_s += std::chrono::duration<double>(t2 - t1).count();
   }
   state.counters["free"] = static_cast<double>(k);
-  state.counters["jet_width"] = k <= static_cast<size_t>(kNarrowJetWidth) ? kNarrowJetWidth : kJetWidth;
+  state.counters["jet_width"] = k <= static_cast<size_t>(kNarrowJetWidth) ? kNarrowJetWidth
+                                : k <= static_cast<size_t>(kMidJetWidth)  ? kMidJetWidth
+                                                                          : kJetWidth;
   state.counters["residual_ms"] = 1e3 * residual_s / state.iterations();
   state.counters["jacobian_ms"] = 1e3 * jacobian_s / state.iterations();
   state.counters["ratio"] = jacobian_s / residual_s;

@@ -580,8 +580,23 @@ T BearingDynamics<T>::BallLoad(const T& delta_geom, const T& rate) const {
 template <typename T>
 void BearingDynamics<T>::Derivatives(const KinematicFrame& f, const StateVector<T>& x,
                                      StateVector<T>* dxdt, ContactForces<T>* forces) const {
-  // DerivativesReference with the masses' reciprocals taken once (BearingDynamics' constructor):
-  // a product for a quotient, so the accelerations may differ from it in the last bit.
+  DerivativesImpl<true>(f, x, dxdt, forces);
+}
+
+template <typename T>
+void BearingDynamics<T>::DerivativesReference(const KinematicFrame& f, const StateVector<T>& x,
+                                              StateVector<T>* dxdt,
+                                              ContactForces<T>* forces) const {
+  DerivativesImpl<false>(f, x, dxdt, forces);
+}
+
+// kReciprocal: the accelerations as products with the masses' reciprocals, taken once
+// (BearingDynamics' constructor; Derivatives), or as quotients by the masses (the kernel before
+// issue 13; DerivativesReference): the two may differ in the last bit.
+template <typename T>
+template <bool kReciprocal>
+void BearingDynamics<T>::DerivativesImpl(const KinematicFrame& f, const StateVector<T>& x,
+                                         StateVector<T>* dxdt, ContactForces<T>* forces) const {
   const ModelParameters<T>& p = params_;
   const T dx = x[kXs] - x[kXp];
   const T dy = x[kYs] - x[kYp];
@@ -648,107 +663,27 @@ void BearingDynamics<T>::Derivatives(const KinematicFrame& f, const StateVector<
   d[kXp] = x[kVxp];
   d[kYp] = x[kVyp];
   d[kYb] = x[kVyb];
-  d[kVxs] = -(p.shaft_damping_n_s_per_m * x[kVxs] + p.shaft_stiffness_n_per_m * x[kXs] + fx) *
-            inverse_shaft_mass_;
-  d[kVys] = -(p.shaft_damping_n_s_per_m * x[kVys] + p.shaft_stiffness_n_per_m * x[kYs] + fy + w) *
-                inverse_shaft_mass_ -
-            g;
-  d[kVxp] = -(p.pedestal_damping_n_s_per_m * x[kVxp] + p.pedestal_stiffness_n_per_m * x[kXp] - fx) *
-            inverse_pedestal_mass_;
-  d[kVyp] = -(p.pedestal_damping_n_s_per_m * x[kVyp] + p.pedestal_stiffness_n_per_m * x[kYp] +
-              spring_r - fy) *
-                inverse_pedestal_mass_ -
-            g;
-  d[kVyb] = spring_r * inverse_resonator_mass_ - g;
-  if (forces != nullptr) {
-    forces->fx = fx;
-    forces->fy = fy;
-    forces->loaded_balls = loaded;
-    forces->max_ball_load = max_load_t;
-  }
-}
-
-// The kernel before issue 13, kept as the reference Derivatives is tested and benchmarked
-// against (it divides by the masses).
-template <typename T>
-void BearingDynamics<T>::DerivativesReference(const KinematicFrame& f, const StateVector<T>& x,
-                                              StateVector<T>* dxdt,
-                                              ContactForces<T>* forces) const {
-  const ModelParameters<T>& p = params_;
-  const T dx = x[kXs] - x[kXp];
-  const T dy = x[kYs] - x[kYp];
-  const T dvx = x[kVxs] - x[kVxp];
-  const T dvy = x[kVys] - x[kVyp];
-  const T base = -p.radial_clearance_m;
-  const T& depth = p.defect_depth_m;
-  const T& mu = p.friction_coefficient;
-  const double dx_v = ScalarValue(dx), dy_v = ScalarValue(dy);
-  // Pass 1, on values only (vectorisable): the overlap of every ball including the film's reach.
-  const double base_v = ScalarValue(base) + film_reach_m_;
-  const double depth_v = ScalarValue(depth);
-  const int z = f.num_balls;
-  std::array<double, kMaxBalls> overlap;
-  for (int j = 0; j < z; ++j) {
-    overlap[j] =
-        dx_v * f.cos_theta[j] + dy_v * f.sin_theta[j] - depth_v * f.defect_drop[j] + base_v;
-  }
-  // Pass 2: the few balls that touch.
-  T fx(0.0), fy(0.0);
-  int loaded = 0;
-  double max_load = 0.0;
-  T max_load_t(0.0);
-  const bool simple_film = setup_.film_model != FilmModel::kExact;
-  for (int j = 0; j < z; ++j) {
-    if (overlap[j] <= 0.0 || !f.may_load[j]) continue;
-    const double c = f.cos_theta[j];
-    const double s = f.sin_theta[j];
-    T q;
-    if constexpr (std::is_same<T, double>::value) {
-      if (simple_film) {
-        // overlap already holds δ for the off and reference-load films.
-        const double delta = overlap[j];
-        q = std::sqrt(delta) * (derived_.contact_constant * delta +
-                                derived_.damping_coefficient * (dvx * c + dvy * s));
-      } else {
-        q = BallLoad(dx * c + dy * s + base - depth * f.defect_drop[j], dvx * c + dvy * s);
-      }
+  const auto over = [](const T& force, const T& mass, const T& inverse_mass) -> T {
+    if constexpr (kReciprocal) {
+      return force * inverse_mass;
     } else {
-      T delta = dx * c + dy * s + base;
-      if (f.defect_drop[j] != 0.0) delta -= depth * f.defect_drop[j];
-      q = BallLoad(delta, dvx * c + dvy * s);
+      return force / mass;
     }
-    if (!(ScalarValue(q) > 0.0)) continue;
-    ++loaded;
-    const T ft = mu * q;
-    fx += q * c - ft * s;
-    fy += q * s + ft * c;
-    if (forces != nullptr && ScalarValue(q) > max_load) {
-      max_load = ScalarValue(q);
-      max_load_t = q;
-    }
-  }
-  const double g = gravity_;
-  const T w = derived_.shaft_force_n;
-  const T spring_r = p.resonator_stiffness_n_per_m * (x[kYp] - x[kYb]) +
-                     p.resonator_damping_n_s_per_m * (x[kVyp] - x[kVyb]);
-  StateVector<T>& d = *dxdt;
-  d[kXs] = x[kVxs];
-  d[kYs] = x[kVys];
-  d[kXp] = x[kVxp];
-  d[kYp] = x[kVyp];
-  d[kYb] = x[kVyb];
-  d[kVxs] = -(p.shaft_damping_n_s_per_m * x[kVxs] + p.shaft_stiffness_n_per_m * x[kXs] + fx) /
-            p.shaft_mass_kg;
-  d[kVys] = -(p.shaft_damping_n_s_per_m * x[kVys] + p.shaft_stiffness_n_per_m * x[kYs] + fy + w) /
-                p.shaft_mass_kg -
+  };
+  d[kVxs] = over(-(p.shaft_damping_n_s_per_m * x[kVxs] + p.shaft_stiffness_n_per_m * x[kXs] + fx),
+                 p.shaft_mass_kg, inverse_shaft_mass_);
+  d[kVys] =
+      over(-(p.shaft_damping_n_s_per_m * x[kVys] + p.shaft_stiffness_n_per_m * x[kYs] + fy + w),
+           p.shaft_mass_kg, inverse_shaft_mass_) -
+      g;
+  d[kVxp] = over(
+      -(p.pedestal_damping_n_s_per_m * x[kVxp] + p.pedestal_stiffness_n_per_m * x[kXp] - fx),
+      p.pedestal_mass_kg, inverse_pedestal_mass_);
+  d[kVyp] = over(-(p.pedestal_damping_n_s_per_m * x[kVyp] +
+                   p.pedestal_stiffness_n_per_m * x[kYp] + spring_r - fy),
+                 p.pedestal_mass_kg, inverse_pedestal_mass_) -
             g;
-  d[kVxp] = -(p.pedestal_damping_n_s_per_m * x[kVxp] + p.pedestal_stiffness_n_per_m * x[kXp] - fx) /
-            p.pedestal_mass_kg;
-  d[kVyp] = -(p.pedestal_damping_n_s_per_m * x[kVyp] + p.pedestal_stiffness_n_per_m * x[kYp] +
-              spring_r - fy) /
-                p.pedestal_mass_kg -
-            g;
-  d[kVyb] = spring_r / p.resonator_mass_kg - g;
+  d[kVyb] = over(spring_r, p.resonator_mass_kg, inverse_resonator_mass_) - g;
   if (forces != nullptr) {
     forces->fx = fx;
     forces->fy = fy;

@@ -258,6 +258,11 @@ class BearingDynamics {
  private:
   // Q_j for a geometric overlap δ_geom (film not included) and approach rate.
   T BallLoad(const T& delta_geom, const T& rate) const;
+  // Derivatives (kReciprocal) and DerivativesReference: one body, the masses' reciprocals or the
+  // masses.
+  template <bool kReciprocal>
+  void DerivativesImpl(const KinematicFrame& frame, const StateVector<T>& x, StateVector<T>* dxdt,
+                       ContactForces<T>* forces) const;
   ModelSetup setup_;
   ModelParameters<T> params_;
   Derived derived_;

@@ -4,7 +4,8 @@
 //   - every value Evaluate writes but the ball angles' cos and sin is the reference's to the bit,
 //     and those are within a few ulp of the cage angle (rotated from the frame's anchor);
 //   - a frame without an anchor gets the reference's cos and sin to the bit;
-//   - Derivatives (reciprocal masses) is within a few ulp of the reference;
+//   - Derivatives (reciprocal masses) is within a few ulp of the reference (the quotients by the
+//     masses; the two share the rest of their body);
 //   - FirDecimator's output is the convolution of the taps with the last N samples, across many
 //     wraps of its ring.
 #include <cmath>
